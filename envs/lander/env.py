@@ -1,0 +1,188 @@
+"""The lander as a batched TorchRL env, :class:`LanderEnv` (the Gymnasium env is in gym_env.py).
+
+Both wrap the same :class:`~.core.LanderBatch` (MuJoCo physics + task), so a policy, a seed and an
+episode mean the same thing in both.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, Unbounded
+from torchrl.envs import EnvBase
+
+from .core import LanderBatch, StepResult
+from .render import LanderRenderer, make_renderer
+
+#: Extra per-lander entries of every step (besides observation, reward and the done flags).
+INFO_NAMES = ("success", "fuel_used", "reward_components")
+
+
+class LanderEnv(EnvBase):
+    """N MuJoCo lunar landers stepped in one call into MuJoCo's C code (TorchRL ``EnvBase``).
+
+    ## Description
+    Gymnasium's LunarLander-v3 rebuilt in MuJoCo (lander.xml: hull, spring-damped legs with touch
+    sensors, thrusters as site actuators, a flat pad between two flags and seeded uneven terrain),
+    plus the student paper's two tasks. ``batch_size=[num_envs]``: one :meth:`step` advances all
+    landers through a persistent ``mujoco.rollout.Rollout`` thread pool (one MjData per thread,
+    ``nstep`` = frame skip: 2 physics steps of 0.01 s per 50 Hz control step, 5 per 20 Hz step),
+    and finished landers are reset alone (the ``"_reset"`` mask). Tasks: ``"land"`` (default,
+    :class:`~.land.LandTask`), ``"direct_landing"`` and ``"stable_control"``
+    (:mod:`.paper`); see those classes for each task's details.
+
+    ## Action Space
+    ``"action"``: int64 [N], Categorical over 4 actions (land: nothing, left, main, right) or 6
+    (paper: neutral, accelerate, left, right, left+accelerate, right+accelerate); with
+    ``continuous=True`` float32 [N, 2] in [-1, 1] (Gymnasium's throttle semantics). An action out
+    of range, of the wrong shape or dtype, or NaN raises ``ValueError``.
+
+    ## Observation Space
+    ``"observation"``: float32 [N, 8] for land (Gymnasium's normalized x, y, vx, vy, angle,
+    angular velocity, leg contacts) or [N, 11] for the paper's tasks (its inputs: velocities,
+    accelerations, angular velocity, heading, position and distances to the far edges).
+    ``env.observation_names`` names the entries.
+
+    ## Rewards
+    ``"reward"`` float32 [N, 1], the exact sum of the float32 [N, 1] entries of the nested
+    ``"reward_components"`` (land: shaping, main_engine, side_engine, crash, out_of_scene, rest;
+    paper: the terms of its reward functions, optionally as deltas).
+
+    ## Starting State
+    Drawn per lander from its own generator: lander ``i`` of an env seeded ``s`` uses seed
+    ``s + i``, so it replays exactly as a single env seeded ``s + i``.
+
+    ## Episode End
+    ``"terminated"`` (crash, leaving the scene, at rest / touchdown, out of fuel), ``"truncated"``
+    (``max_steps``, outside the physics) and ``"done"``, bool [N, 1]. ``"success"`` bool [N, 1] is
+    True on the step that ends a successful episode (land: at rest between the flags; direct
+    landing: the paper's soft touchdown; stable control: upright and slow at the time limit).
+    ``"fuel_used"`` float32 [N, 1]: seconds of full main-engine burn so far this episode.
+
+    ## Arguments
+    ``num_envs`` (1), ``task`` ("land"), ``continuous`` (False), ``seed`` (None: random),
+    ``device`` ("cpu"; data are produced on the CPU and moved), ``num_threads`` (None: one per
+    core from 16 landers up, else the calling thread), and the task's options: ``max_steps``,
+    ``gravity``, ``enable_wind``, ``wind_power``, ``turbulence_power``, ``fuel_capacity`` and, for
+    the paper's tasks, ``delta_reward``. Bad values raise a one-line ``ValueError``.
+    """
+
+    info_names = INFO_NAMES
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        task: str = "land",
+        continuous: bool = False,
+        seed: int | None = None,
+        device: Any = "cpu",
+        num_threads: int | None = None,
+        **task_options: Any,
+    ) -> None:
+        self.batch = LanderBatch(num_envs, task, continuous, seed, num_threads, **task_options)
+        super().__init__(device=device, batch_size=torch.Size([num_envs]))
+        self.task_name = task
+        self.continuous = continuous
+        spec_task = self.batch.task
+        self.observation_names = spec_task.observation_names
+        self.component_names = spec_task.component_names
+        self._renderer: LanderRenderer | None = None
+        n = num_envs
+        flag = Categorical(2, shape=(n, 1), dtype=torch.bool, device=self.device)
+        scalar = Unbounded(shape=(n, 1), dtype=torch.float32, device=self.device)
+        self.observation_spec = Composite(
+            observation=Unbounded(
+                shape=(n, spec_task.observation_dim), dtype=torch.float32, device=self.device
+            ),
+            success=flag.clone(),
+            fuel_used=scalar.clone(),
+            reward_components=Composite(
+                {name: scalar.clone() for name in spec_task.component_names}, shape=(n,)
+            ),
+            shape=(n,),
+        )
+        if continuous:
+            self.action_spec = Bounded(
+                -1.0, 1.0, shape=(n, 2), dtype=torch.float32, device=self.device
+            )
+        else:
+            self.action_spec = Categorical(
+                spec_task.num_actions, shape=(n,), dtype=torch.int64, device=self.device
+            )
+        self.reward_spec = scalar.clone()
+        self.done_spec = Composite(
+            done=flag.clone(), terminated=flag.clone(), truncated=flag.clone(), shape=(n,)
+        )
+        self._false = torch.zeros((n, 1), dtype=torch.bool)
+        self._zero = torch.zeros((n, 1), dtype=torch.float32)
+
+    # ------------------------------------------------------------------ EnvBase
+    def _set_seed(self, seed: int | None) -> None:
+        self.batch.seed(seed)
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
+        index = None
+        if tensordict is not None:
+            mask = tensordict.get("_reset", None)
+            if mask is not None:
+                index = mask.reshape(-1).nonzero().reshape(-1).cpu().numpy()
+        observation = self.batch.reset(index)
+        n = self.batch.num_envs
+        components = {name: self._zero.clone() for name in self.component_names}
+        out = TensorDict(
+            {
+                "observation": torch.from_numpy(observation),
+                "done": self._false.clone(),
+                "terminated": self._false.clone(),
+                "truncated": self._false.clone(),
+                "success": self._false.clone(),
+                "fuel_used": torch.from_numpy(self.batch.fuel_used.astype(np.float32)[:, None]),
+                "reward_components": TensorDict(components, batch_size=[n]),
+            },
+            batch_size=[n],
+        )
+        return out.to(self.device) if self.device != torch.device("cpu") else out
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        action = tensordict.get("action")
+        result = self.batch.step(action.detach().cpu().numpy())
+        out = self._pack(result)
+        return out.to(self.device) if self.device != torch.device("cpu") else out
+
+    def _pack(self, result: StepResult) -> TensorDict:
+        n = self.batch.num_envs
+        terminated = torch.from_numpy(result.terminated[:, None])
+        truncated = torch.from_numpy(result.truncated[:, None])
+        components = {
+            name: torch.from_numpy(value[:, None]) for name, value in result.components.items()
+        }
+        return TensorDict(
+            {
+                "observation": torch.from_numpy(result.observation),
+                "reward": torch.from_numpy(result.reward[:, None]),
+                "done": terminated | truncated,
+                "terminated": terminated,
+                "truncated": truncated,
+                "success": torch.from_numpy(result.success[:, None]),
+                "fuel_used": torch.from_numpy(result.fuel_used[:, None]),
+                "reward_components": TensorDict(components, batch_size=[n]),
+            },
+            batch_size=[n],
+        )
+
+    # ------------------------------------------------------------------ extras
+    def render(self, index: int = 0) -> np.ndarray:
+        """(H, W, 3) uint8 frame of lander ``index``: the whole scene, pad and flags included."""
+        if self._renderer is None:
+            self._renderer = make_renderer(self.batch)
+        return self._renderer.render(index, self.batch.last_commands)
+
+    def close(self, *, raise_if_closed: bool = True) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        self.batch.close()
+        super().close(raise_if_closed=raise_if_closed)

@@ -1,0 +1,211 @@
+"""The ``land`` task: Gymnasium's LunarLander-v3, on the MuJoCo lander."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from . import options as opt
+from . import terrain
+from .task_base import Commands, LanderState, LanderTask, Outcome
+
+#: Control steps per second (Gymnasium's FPS).
+FPS = 50
+#: Box2D's start: x at the centre, z at the top of the viewport (H - H/4 = 10 above the pad).
+START_Z = terrain.SCENE_HEIGHT - terrain.SCENE_HEIGHT / 4
+#: Box2D's INITIAL_RANDOM: a random force of up to 1000 N per axis during the first 1/50 s.
+INITIAL_RANDOM_FORCE = 1000.0
+#: Box2D's LEG_DOWN / SCALE: the observation's y is measured from this height above the pad.
+LEG_DOWN = 18.0 / 30.0
+#: Gymnasium's observation scales: x / (W/2), y / (H/2), v (W/2 or H/2) / FPS, 20 omega / FPS.
+X_SCALE = terrain.SCENE_WIDTH / 2
+Y_SCALE = terrain.SCENE_HEIGHT / 2
+ANGULAR_VELOCITY_SCALE = 20.0 / FPS
+#: Gymnasium's observation bounds (v3).
+OBSERVATION_BOUND = np.array([2.5, 2.5, 10.0, 10.0, 2 * np.pi, 10.0, 1.0, 1.0], np.float32)
+#: Gymnasium's reward: shaping potential weights, engine costs per frame, terminal rewards.
+SHAPING_WEIGHT = 100.0  # per unit of distance, of speed and of |angle| (observation units)
+LEG_CONTACT_REWARD = 10.0  # per leg on the ground
+MAIN_ENGINE_COST = 0.30  # per frame at full main throttle
+SIDE_ENGINE_COST = 0.03  # per frame at full side throttle
+CRASH_REWARD = -100.0  # the hull touched the ground, or the lander left the scene
+REST_REWARD = 100.0  # came to rest
+#: Leaving the scene: |x_obs| >= 1 as in Gymnasium, or y_obs >= 2.5 (the observation bound).
+SCENE_SIDE = 1.0
+SCENE_TOP = 2.5
+#: At rest (Box2D's sleep test): speed under 0.01 units/s and turn rate under 2 deg/s for 0.5 s
+#: (b2_linearSleepTolerance, b2_angularSleepTolerance, b2_timeToSleep), standing on both legs with
+#: the engines off (firing an engine wakes a Box2D body).
+REST_SPEED = 0.01
+REST_ANGULAR_SPEED = np.deg2rad(2.0)
+REST_STEPS = FPS // 2
+#: Half width of the pad between the flags (lander.xml's pad box).
+PAD_HALF_WIDTH = 2.0
+#: Gymnasium's gravity bounds: -12 < gravity < 0.
+GRAVITY_LIMIT = -12.0
+#: Continuous actions (Gymnasium): the main engine fires for a0 > 0 at 50..100 % throttle; a side
+#: engine fires for |a1| > 0.5 at 50..100 %.
+MIN_THROTTLE = 0.5
+SIDE_DEAD_ZONE = 0.5
+
+
+class LandTask(LanderTask):
+    """Land on the pad: Gymnasium's LunarLander-v3 rewards, ends and observation.
+
+    ## Action Space
+    ``Discrete(4)``: 0 nothing, 1 left engine (pushes left, turns counter-clockwise), 2 main
+    engine, 3 right engine. With ``continuous=True``, ``Box(-1, 1, (2,))`` with Gymnasium's
+    semantics: main engine off for ``a0 <= 0``, else at 50..100 % throttle; left engine for
+    ``a1 < -0.5``, right engine for ``a1 > 0.5``, at 50..100 %.
+
+    ## Observation Space
+    8 floats, Gymnasium's normalization: ``x / 10``, ``(z - 0.6) / 6.67`` (0.6 = LEG_DOWN, so about
+    0 when standing on the pad), ``vx * 10 / 50``, ``vz * 6.67 / 50``, the angle (rad,
+    counter-clockwise, not wrapped), ``20 * omega / 50``, left and right leg contact (0/1).
+
+    ## Rewards
+    Components ``shaping`` (difference of the potential -100 distance -100 speed -100 |angle|
+    +10 per leg on the ground, in observation units), ``main_engine`` (-0.3 per frame at full
+    throttle), ``side_engine`` (-0.03), and the terminal ``crash`` (-100: the hull touched the
+    ground), ``out_of_scene`` (-100) and ``rest`` (+100). A terminal reward replaces the step's
+    other components, as in Gymnasium.
+
+    ## Starting State
+    At the top centre (x = 0, z = 10) with a random velocity: Box2D's random force of up to 1000 N
+    per axis during the first 1/50 s (at most 4 units/s); new seeded terrain each episode.
+
+    ## Episode End
+    Terminated on a crash, on leaving the scene (|x_obs| >= 1 or y_obs >= 2.5), or at rest (0.5 s
+    on both legs with speed < 0.01, turn rate < 2 deg/s, engines off). Truncated at ``max_steps``.
+    Success ("landed"): at rest with both feet on the pad, between the flags.
+
+    ## Arguments
+    ``max_steps`` (1000), ``gravity`` (-10, in (-12, 0)), ``enable_wind`` (False), ``wind_power``
+    (15 N, in [0, 20]), ``turbulence_power`` (1.5 N m, in [0, 2]), ``fuel_capacity`` (None:
+    unlimited, as in Gymnasium; else seconds of full main-engine burn before the episode ends).
+    """
+
+    name = "land"
+    control_dt = 1.0 / FPS
+    num_actions = 4
+    observation_dim = 8
+    uneven_terrain = True
+    engine_dispersion = True
+    component_names = ("shaping", "main_engine", "side_engine", "crash", "out_of_scene", "rest")
+    observation_names = ("x", "y", "vx", "vy", "angle", "angular_velocity", "left_leg", "right_leg")
+    defaults = {
+        "max_steps": 1000,
+        "gravity": -10.0,
+        "enable_wind": False,
+        "wind_power": 15.0,
+        "turbulence_power": 1.5,
+        "fuel_capacity": None,
+    }
+    #: Discrete action -> main throttle, side throttle.
+    MAIN_TABLE = np.array([0.0, 0.0, 1.0, 0.0])
+    SIDE_TABLE = np.array([0.0, -1.0, 0.0, 1.0])
+
+    def _check_gravity(self, value: Any) -> float:
+        return opt.check_real("gravity", value, GRAVITY_LIMIT, 0.0, open_low=True, open_high=True)
+
+    def _configure(self, values: dict[str, Any]) -> None:
+        self._prev_shaping = np.zeros(self.num_envs)
+        self._rest_steps = np.zeros(self.num_envs, dtype=np.int64)
+        self.total_mass = 0.0
+
+    def _discrete_commands(self, action: np.ndarray) -> Commands:
+        zero = np.zeros(self.num_envs)
+        return Commands(main=self.MAIN_TABLE[action], side=self.SIDE_TABLE[action], rate=zero)
+
+    def _continuous_commands(self, action: np.ndarray) -> Commands:
+        main_on = action[:, 0] > 0.0
+        main = np.where(main_on, (np.clip(action[:, 0], 0.0, 1.0) + 1.0) * MIN_THROTTLE, 0.0)
+        lateral = np.abs(action[:, 1])
+        side_power = np.where(lateral > SIDE_DEAD_ZONE, np.clip(lateral, MIN_THROTTLE, 1.0), 0.0)
+        side = np.sign(action[:, 1]) * side_power
+        return Commands(main=main, side=side, rate=np.zeros(self.num_envs))
+
+    def bind(self, total_mass: float) -> dict[str, float]:
+        self.total_mass = total_mass
+        # lander.xml's engines are Box2D's; the attitude servo belongs to the paper's tasks.
+        return {"attitude_gain": 0.0}
+
+    def draw_start(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        heights = terrain.terrain_heights(rng)
+        force = rng.uniform(-INITIAL_RANDOM_FORCE, INITIAL_RANDOM_FORCE, size=2)
+        qpos = np.array([0.0, START_Z, 0.0, 0.0, 0.0])
+        qvel = np.zeros(5)
+        qvel[:2] = force / FPS / self.total_mass  # the impulse of the first step
+        return qpos, qvel, heights
+
+    @staticmethod
+    def observe(state: LanderState) -> np.ndarray:
+        """Gymnasium's 8 observation entries."""
+        obs = np.empty((state.x.shape[0], 8), dtype=np.float32)
+        obs[:, 0] = state.x / X_SCALE
+        obs[:, 1] = (state.z - LEG_DOWN) / Y_SCALE
+        obs[:, 2] = state.vx * (X_SCALE / FPS)
+        obs[:, 3] = state.vz * (Y_SCALE / FPS)
+        obs[:, 4] = state.angle
+        obs[:, 5] = state.omega * ANGULAR_VELOCITY_SCALE
+        obs[:, 6] = state.left_contact
+        obs[:, 7] = state.right_contact
+        return obs
+
+    @staticmethod
+    def shaping(obs: np.ndarray) -> np.ndarray:
+        """Gymnasium's shaping potential of observations (float64)."""
+        o = obs.astype(np.float64)
+        return (
+            -SHAPING_WEIGHT * np.hypot(o[:, 0], o[:, 1])
+            - SHAPING_WEIGHT * np.hypot(o[:, 2], o[:, 3])
+            - SHAPING_WEIGHT * np.abs(o[:, 4])
+            + LEG_CONTACT_REWARD * (o[:, 6] + o[:, 7])
+        )
+
+    def start(self, index: np.ndarray, state: LanderState) -> np.ndarray:
+        obs = self.observe(state)
+        self._prev_shaping[index] = self.shaping(obs)
+        self._rest_steps[index] = 0
+        return obs
+
+    def step(
+        self, state: LanderState, commands: Commands, at_time_limit: np.ndarray
+    ) -> tuple[np.ndarray, Outcome]:
+        obs = self.observe(state)
+        shaping = self.shaping(obs)
+        shaping_reward = shaping - self._prev_shaping
+        self._prev_shaping = shaping
+
+        crashed = state.hull_contact
+        left_scene = (np.abs(obs[:, 0]) >= SCENE_SIDE) | (obs[:, 1] >= SCENE_TOP)
+        still = (
+            state.left_contact
+            & state.right_contact
+            & (np.hypot(state.vx, state.vz) < REST_SPEED)
+            & (np.abs(state.omega) < REST_ANGULAR_SPEED)
+            & (commands.main == 0.0)
+            & (commands.side == 0.0)
+        )
+        self._rest_steps = np.where(still, self._rest_steps + 1, 0)
+        failed = crashed | left_scene
+        rest = (self._rest_steps >= REST_STEPS) & ~failed
+        terminal = failed | rest
+        on_pad = (np.abs(state.feet_x) <= PAD_HALF_WIDTH).all(axis=1)
+
+        def unless_terminal(value: np.ndarray) -> np.ndarray:
+            return np.where(terminal, 0.0, value).astype(np.float32)
+
+        components = {
+            "shaping": unless_terminal(shaping_reward),
+            "main_engine": unless_terminal(-MAIN_ENGINE_COST * commands.main),
+            "side_engine": unless_terminal(-SIDE_ENGINE_COST * np.abs(commands.side)),
+            "crash": np.where(crashed, CRASH_REWARD, 0.0).astype(np.float32),
+            "out_of_scene": np.where(left_scene & ~crashed, CRASH_REWARD, 0.0).astype(np.float32),
+            "rest": np.where(rest, REST_REWARD, 0.0).astype(np.float32),
+        }
+        return obs, Outcome(components=components, terminated=terminal, success=rest & on_pad)
+
+    def observation_bounds(self) -> np.ndarray:
+        return OBSERVATION_BOUND

@@ -1,0 +1,346 @@
+"""The student paper's two tasks, ``direct_landing`` and ``stable_control`` (../shared/seeds/001).
+
+The paper's lander lives in a 500 x 500 px scene with gravity 50 px/s^2, runs at 20 fps, turns
+at most 10 deg/s and accelerates at most 100 px/s^2, with six actions (neutral, accelerate, left,
+right, left+accelerate, right+accelerate). The scene maps onto the model's 20 units of width, so
+1 px = :data:`UNITS_PER_PX` = 0.04 unit: gravity is 2 units/s^2, the main engine gives the lander
+4 units/s^2 (thrust-to-weight 2) and the paper's x (px) is ``(x + 10) / 0.04``, its y the height
+above the flat ground ``z / 0.04``. Left and right turn the lander through the attitude servo of
+lander.xml at +-10 deg/s (the paper's rotation limit); releasing them holds the attitude.
+
+Heading: the paper's theta is measured from the horizontal, so upright is theta = 90 deg and its
+reward term 3 sin(theta) is largest upright. Its success test prints "cos theta <= 0.2"; we read
+it as |cos theta| <= 0.2 with sin theta > 0: within 11.5 deg of upright, not upside down.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from . import options as opt
+from . import terrain
+from .task_base import SIDE_FUEL_RATIO, Commands, LanderState, LanderTask, Outcome
+
+SCENE_PX = 500.0
+UNITS_PER_PX = terrain.SCENE_WIDTH / SCENE_PX
+PAPER_FPS = 20
+GRAVITY_PX = -50.0  # px/s^2
+THRUST_ACCELERATION_PX = 100.0  # px/s^2
+#: Allowed gravity: (-100, 0) px/s^2, so that the main engine can still lift the lander.
+GRAVITY_LIMIT_PX = -THRUST_ACCELERATION_PX
+ROTATION_RATE_LIMIT = np.deg2rad(10.0)  # rad/s
+SUCCESS_SPEED_PX = 30.0  # px/s, on each of |vx| and |vy|
+HEADING_COS_LIMIT = 0.2
+#: Log guards: distances under 1 px and speeds under 1 px/s count as 1 (log(1/1) = 0).
+MIN_DISTANCE_PX = 1.0
+MIN_SPEED_PX = 1.0
+#: The paper's weights: 0.5 log(1/dist) + 3 sin(theta) + log(1/|vy|).
+DISTANCE_WEIGHT = 0.5
+HEADING_WEIGHT = 3.0
+#: Stable control's k = max{x, y, x', y'} / 10 - 25, with x' = 500 - x and y' = 500 - y (px):
+#: 0 at the centre, 25 at an edge.
+BOUNDARY_DIVISOR = 10.0
+BOUNDARY_OFFSET = SCENE_PX / 2 / BOUNDARY_DIVISOR
+#: Observation scales: speeds (px/s) and accelerations (px/s^2) by 100, the turn rate by its limit,
+#: positions and distances by the scene size.
+SPEED_SCALE = 100.0
+ACCELERATION_SCALE = THRUST_ACCELERATION_PX
+#: Attitude servo: gain (N m s/rad, a 0.04 s time constant on the hull's inertia) and torque
+#: bound (N m).
+ATTITUDE_GAIN = 20.0
+ATTITUDE_TORQUE = 8.0
+#: The paper's disturbances are Gymnasium's scaled by the gravity ratio 2 / 10.
+PAPER_WIND_POWER = 3.0
+PAPER_TURBULENCE_POWER = 0.3
+#: Starting states: (low, high) per quantity, px, px/s and rad.
+DIRECT_START_X = (100.0, 400.0)
+DIRECT_START_Y = (350.0, 450.0)
+STABLE_START_X = (225.0, 275.0)
+STABLE_START_Y = (225.0, 275.0)
+START_SPEED = 20.0  # |vx|, |vy| up to this (direct landing); half of it for stable control
+START_TILT = np.deg2rad(5.0)
+PAPER_OBSERVATIONS = (
+    "vx",
+    "vy",
+    "ax",
+    "ay",
+    "angular_velocity",
+    "cos_heading",
+    "sin_heading",
+    "x",
+    "y",
+    "x_to_right",
+    "y_to_top",
+)
+
+
+class PaperTask(LanderTask):
+    """Shared by the paper's tasks: actions, scene mapping, observation, delta rewards."""
+
+    control_dt = 1.0 / PAPER_FPS
+    num_actions = 6
+    observation_dim = len(PAPER_OBSERVATIONS)
+    observation_names = PAPER_OBSERVATIONS
+    uneven_terrain = False
+    engine_dispersion = False
+    #: neutral, accelerate, left, right, left+accelerate, right+accelerate
+    MAIN_TABLE = np.array([0.0, 1.0, 0.0, 0.0, 1.0, 1.0])
+    TURN_TABLE = np.array([0.0, 0.0, 1.0, -1.0, 1.0, -1.0])
+    start_x: tuple[float, float]
+    start_y: tuple[float, float]
+    start_speed: float
+
+    def _check_gravity(self, value: Any) -> float:
+        self.gravity_px = opt.check_real(
+            "gravity", value, GRAVITY_LIMIT_PX, 0.0, open_low=True, open_high=True
+        )
+        return self.gravity_px * UNITS_PER_PX
+
+    def _configure(self, values: dict[str, Any]) -> None:
+        self.delta_reward = opt.check_bool("delta_reward", values["delta_reward"])
+        self._previous = np.zeros((self.num_envs, len(self.component_names)))
+        self.total_mass = 0.0
+
+    @property
+    def options(self) -> dict[str, Any]:
+        values = super().options
+        values["gravity"] = self.gravity_px
+        return values
+
+    def _discrete_commands(self, action: np.ndarray) -> Commands:
+        zero = np.zeros(self.num_envs)
+        rate = self.TURN_TABLE[action] * ROTATION_RATE_LIMIT
+        return Commands(main=self.MAIN_TABLE[action], side=zero, rate=rate)
+
+    def _continuous_commands(self, action: np.ndarray) -> Commands:
+        # a0 > 0: throttle a0 (0..100 px/s^2); a1 > 0 turns right (clockwise) like land's a1.
+        main = np.clip(action[:, 0], 0.0, 1.0)
+        rate = -action[:, 1] * ROTATION_RATE_LIMIT
+        return Commands(main=main, side=np.zeros(self.num_envs), rate=rate)
+
+    def fuel_rate(self, commands: Commands) -> np.ndarray:
+        return commands.main + SIDE_FUEL_RATIO * np.abs(commands.rate) / ROTATION_RATE_LIMIT
+
+    def bind(self, total_mass: float) -> dict[str, float]:
+        self.total_mass = total_mass
+        return {
+            "main_force": total_mass * THRUST_ACCELERATION_PX * UNITS_PER_PX,
+            "attitude_gain": ATTITUDE_GAIN,
+            "attitude_torque": ATTITUDE_TORQUE,
+        }
+
+    def draw_start(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        x_px = rng.uniform(*self.start_x)
+        y_px = rng.uniform(*self.start_y)
+        v_px = rng.uniform(-self.start_speed, self.start_speed, size=2)
+        tilt = rng.uniform(-START_TILT, START_TILT)
+        qpos = np.array([x_px * UNITS_PER_PX - terrain.SCENE_WIDTH / 2, y_px * UNITS_PER_PX, tilt])
+        qvel = np.zeros(5)
+        qvel[:2] = v_px * UNITS_PER_PX
+        return np.concatenate([qpos, np.zeros(2)]), qvel, terrain.flat_heights()
+
+    # ------------------------------------------------------------ paper quantities
+    @staticmethod
+    def scene_position(state: LanderState) -> tuple[np.ndarray, np.ndarray]:
+        """The hull's (x, y) in the paper's px: x from the left edge, y above the ground."""
+        return (state.x + terrain.SCENE_WIDTH / 2) / UNITS_PER_PX, state.z / UNITS_PER_PX
+
+    @staticmethod
+    def heading(state: LanderState) -> tuple[np.ndarray, np.ndarray]:
+        """(cos theta, sin theta) of the heading theta = 90 deg + tilt, from the horizontal."""
+        return -np.sin(state.angle), np.cos(state.angle)
+
+    @staticmethod
+    def heading_ok(cos_heading: np.ndarray, sin_heading: np.ndarray) -> np.ndarray:
+        return (np.abs(cos_heading) <= HEADING_COS_LIMIT) & (sin_heading > 0.0)
+
+    def observe(self, state: LanderState, free_fall: bool = False) -> np.ndarray:
+        """The paper's inputs, normalized (see the module docstring and PAPER_OBSERVATIONS)."""
+        x_px, y_px = self.scene_position(state)
+        cos_h, sin_h = self.heading(state)
+        obs = np.empty((state.x.shape[0], self.observation_dim), dtype=np.float32)
+        obs[:, 0] = state.vx / UNITS_PER_PX / SPEED_SCALE
+        obs[:, 1] = state.vz / UNITS_PER_PX / SPEED_SCALE
+        if free_fall:  # a new episode: no thrust yet, the lander accelerates at gravity
+            obs[:, 2] = 0.0
+            obs[:, 3] = self.gravity_px / ACCELERATION_SCALE
+        else:  # mean acceleration over the last step
+            scale = 1.0 / (self.control_dt * UNITS_PER_PX * ACCELERATION_SCALE)
+            obs[:, 2] = (state.vx - state.prev_vx) * scale
+            obs[:, 3] = (state.vz - state.prev_vz) * scale
+        obs[:, 4] = state.omega / ROTATION_RATE_LIMIT
+        obs[:, 5] = cos_h
+        obs[:, 6] = sin_h
+        obs[:, 7] = x_px / SCENE_PX
+        obs[:, 8] = y_px / SCENE_PX
+        obs[:, 9] = (SCENE_PX - x_px) / SCENE_PX
+        obs[:, 10] = (SCENE_PX - y_px) / SCENE_PX
+        return obs
+
+    def paper_reward(self, state: LanderState) -> np.ndarray:
+        """The paper's R(s) per component, (N, n_components) float64."""
+        raise NotImplementedError
+
+    def start(self, index: np.ndarray, state: LanderState) -> np.ndarray:
+        self._previous[index] = self.paper_reward(state)
+        return self.observe(state, free_fall=True)
+
+    def _components(self, state: LanderState) -> dict[str, np.ndarray]:
+        reward = self.paper_reward(state)
+        value = reward - self._previous if self.delta_reward else reward
+        self._previous = reward
+        return {name: value[:, k].astype(np.float32) for k, name in enumerate(self.component_names)}
+
+    def observation_bounds(self) -> np.ndarray:
+        # Speeds and accelerations are unbounded in principle; the rest lie in [-1, 1] or [0, 1]
+        # while the lander is in the scene.
+        bound = np.ones(self.observation_dim, dtype=np.float32)
+        bound[:5] = np.inf
+        return bound
+
+
+def _log_inverse(value: np.ndarray, floor: float) -> np.ndarray:
+    """log(1 / value) guarded against log(0): values under ``floor`` count as ``floor``."""
+    return -np.log(np.maximum(np.abs(value), floor))
+
+
+class DirectLandingTask(PaperTask):
+    """The paper's direct landing: come down softly, upright, on the flat ground.
+
+    ## Action Space
+    ``Discrete(6)``: 0 neutral, 1 accelerate (main engine, 100 px/s^2), 2 left (turn
+    counter-clockwise at 10 deg/s), 3 right (clockwise), 4 left+accelerate, 5 right+accelerate.
+    With ``continuous=True``, ``Box(-1, 1, (2,))``: main throttle ``max(a0, 0)`` and turn rate
+    ``-a1 * 10 deg/s`` (a1 > 0 turns right, as in ``land``).
+
+    ## Observation Space
+    11 floats, the paper's inputs: vx, vy (px/s / 100), ax, ay (px/s^2 / 100, the mean over the last
+    step; gravity at the start), angular velocity / (10 deg/s), cos theta, sin theta (heading from
+    the horizontal, upright = 90 deg), x, y, x' = 500 - x, y' = 500 - y (px / 500; y is the hull's
+    height above the ground).
+
+    ## Rewards
+    The paper's R = 0.5 log(1/dist) + 3 sin(theta) + log(1/|vy|) as components ``distance``
+    (dist: height of the feet above the ground, px), ``heading`` and ``vertical_speed`` (px/s);
+    distances under 1 px and speeds under 1 px/s count as 1. With ``delta_reward=True`` each
+    component is R_t - R_(t-1) (the paper's "delta of rewards").
+
+    ## Starting State
+    x in [100, 400] px, y in [350, 450] px, |vx|, |vy| <= 20 px/s, tilt within 5 deg, not turning
+    (the paper's "more stable initial state").
+
+    ## Episode End
+    Terminated at touchdown (a leg or the hull touches the ground) or on leaving the scene (x
+    outside [0, 500] px or y above 500 px); truncated at ``max_steps``. Success: touchdown on the
+    legs with |vx|, |vy| <= 30 px/s (the velocity at the start of the touchdown step) and
+    |cos theta| <= 0.2 with sin theta > 0.
+
+    ## Arguments
+    ``max_steps`` (600 = 30 s), ``gravity`` (-50 px/s^2, in (-100, 0)), ``delta_reward`` (False),
+    ``enable_wind`` (False), ``wind_power`` (3 N), ``turbulence_power`` (0.3 N m),
+    ``fuel_capacity`` (None: unlimited; else seconds of full main-engine burn).
+    """
+
+    name = "direct_landing"
+    component_names = ("distance", "heading", "vertical_speed")
+    defaults = {
+        "max_steps": 600,
+        "gravity": GRAVITY_PX,
+        "delta_reward": False,
+        "enable_wind": False,
+        "wind_power": PAPER_WIND_POWER,
+        "turbulence_power": PAPER_TURBULENCE_POWER,
+        "fuel_capacity": None,
+    }
+    start_x, start_y, start_speed = DIRECT_START_X, DIRECT_START_Y, START_SPEED
+
+    def paper_reward(self, state: LanderState) -> np.ndarray:
+        _, sin_h = self.heading(state)
+        return np.stack(
+            [
+                DISTANCE_WEIGHT * _log_inverse(state.feet_bottom / UNITS_PER_PX, MIN_DISTANCE_PX),
+                HEADING_WEIGHT * sin_h,
+                _log_inverse(state.vz / UNITS_PER_PX, MIN_SPEED_PX),
+            ],
+            axis=1,
+        )
+
+    def step(
+        self, state: LanderState, commands: Commands, at_time_limit: np.ndarray
+    ) -> tuple[np.ndarray, Outcome]:
+        obs = self.observe(state)
+        x_px, y_px = self.scene_position(state)
+        touchdown = state.left_contact | state.right_contact | state.hull_contact
+        left_scene = (x_px < 0.0) | (x_px > SCENE_PX) | (y_px > SCENE_PX)
+        cos_h, sin_h = self.heading(state)
+        soft = (np.abs(state.prev_vx) <= SUCCESS_SPEED_PX * UNITS_PER_PX) & (
+            np.abs(state.prev_vz) <= SUCCESS_SPEED_PX * UNITS_PER_PX
+        )
+        success = touchdown & ~state.hull_contact & soft & self.heading_ok(cos_h, sin_h)
+        outcome = Outcome(self._components(state), touchdown | left_scene, success)
+        return obs, outcome
+
+
+class StableControlTask(PaperTask):
+    """The paper's stable control: hover in the scene, upright and slow, until the time limit.
+
+    ## Action Space
+    As :class:`DirectLandingTask`.
+
+    ## Observation Space
+    As :class:`DirectLandingTask`.
+
+    ## Rewards
+    The paper's R = -k + 3 sin(theta) + log(1/|vy|) with k = max{x, y, x', y'} / 10 - 25 (px;
+    x' = 500 - x, y' = 500 - y, so k is 0 at the centre and 25 at an edge), as components
+    ``boundary`` (-k), ``heading`` and ``vertical_speed``; speeds under 1 px/s count as 1.
+    ``delta_reward=True`` gives R_t - R_(t-1) per component.
+
+    ## Starting State
+    Near the centre: x, y in [225, 275] px, |vx|, |vy| <= 10 px/s, tilt within 5 deg.
+
+    ## Episode End
+    Terminated when the lander touches a boundary (the hull leaves [0, 500] px in x or y, or any
+    part touches the ground) or runs out of fuel; truncated at ``max_steps``. Success: reaching the
+    time limit in the scene, upright (|cos theta| <= 0.2, sin theta > 0) and slow (|vx|, |vy| <=
+    30 px/s).
+
+    ## Arguments
+    As :class:`DirectLandingTask`, except ``fuel_capacity`` (20 s of full main-engine burn: the
+    paper ends an episode when the fuel runs out; hovering burns about 0.5 s per second).
+    """
+
+    name = "stable_control"
+    component_names = ("boundary", "heading", "vertical_speed")
+    defaults = {**DirectLandingTask.defaults, "fuel_capacity": 20.0}
+    start_x, start_y, start_speed = STABLE_START_X, STABLE_START_Y, START_SPEED / 2
+
+    def paper_reward(self, state: LanderState) -> np.ndarray:
+        x_px, y_px = self.scene_position(state)
+        farthest = np.maximum.reduce([x_px, y_px, SCENE_PX - x_px, SCENE_PX - y_px])
+        _, sin_h = self.heading(state)
+        return np.stack(
+            [
+                -(farthest / BOUNDARY_DIVISOR - BOUNDARY_OFFSET),
+                HEADING_WEIGHT * sin_h,
+                _log_inverse(state.vz / UNITS_PER_PX, MIN_SPEED_PX),
+            ],
+            axis=1,
+        )
+
+    def step(
+        self, state: LanderState, commands: Commands, at_time_limit: np.ndarray
+    ) -> tuple[np.ndarray, Outcome]:
+        obs = self.observe(state)
+        x_px, y_px = self.scene_position(state)
+        inside = (x_px > 0.0) & (x_px < SCENE_PX) & (y_px > 0.0) & (y_px < SCENE_PX)
+        grounded = state.left_contact | state.right_contact | state.hull_contact
+        terminated = ~inside | grounded
+        cos_h, sin_h = self.heading(state)
+        slow = (np.abs(state.vx) <= SUCCESS_SPEED_PX * UNITS_PER_PX) & (
+            np.abs(state.vz) <= SUCCESS_SPEED_PX * UNITS_PER_PX
+        )
+        success = at_time_limit & ~terminated & slow & self.heading_ok(cos_h, sin_h)
+        return obs, Outcome(self._components(state), terminated, success)

@@ -1,0 +1,245 @@
+"""Batched MuJoCo stepping: N landers advanced in one call into MuJoCo's C code.
+
+:class:`LanderPhysics` owns one MjModel per lander (they differ only in their terrain geoms, so
+each lander gets its own seeded ground), a persistent :class:`mujoco.rollout.Rollout` thread pool
+with one MjData per thread, and preallocated state/control/sensor buffers. One :meth:`step` is one
+``Rollout.rollout`` call with ``nstep = frame_skip``: the pool steps every lander ``frame_skip``
+physics steps with its controls held, and the last physics state becomes the next initial state.
+All per-step work around that call is vectorized numpy over the batch.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from . import terrain
+
+MODEL_PATH = Path(__file__).with_name("lander.xml")
+#: The rollout's state vector: time, qpos, qvel, act, ... (everything that evolves).
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+#: The rollout's per-step input: actuator controls only (the terrain lives in each model).
+CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL
+#: Below this many landers the pool's hand-off costs more than a second thread gains
+#: (measured by bench/bench_lander_env.py): step on the calling thread.
+MIN_LANDERS_PER_THREAD = 8
+#: Actuators, in the order of lander.xml's <actuator> block.
+ACTUATORS = (
+    "main_engine",
+    "main_engine_lateral",
+    "left_engine",
+    "right_engine",
+    "wind",
+    "turbulence",
+    "attitude",
+)
+#: Joints, in qpos order.
+JOINTS = ("x", "z", "angle", "left_leg", "right_leg")
+#: Touch sensors, in sensordata order.
+SENSORS = ("hull_touch", "left_leg_touch", "right_leg_touch")
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """Ground contacts of one control step, each (N,) bool."""
+
+    hull: np.ndarray  # the hull touched the ground during any physics step
+    left_leg: np.ndarray  # the left leg touches the ground at the end of the step
+    right_leg: np.ndarray
+
+
+def default_num_threads(num_envs: int) -> int:
+    """Threads for ``num_envs`` landers: one per core, none (calling thread) for small batches."""
+    cores = os.cpu_count() or 1
+    threads = min(cores, num_envs // MIN_LANDERS_PER_THREAD)
+    return threads if threads > 1 else 0
+
+
+class LanderPhysics:
+    """N MuJoCo landers stepped together through a persistent ``mujoco.rollout.Rollout`` pool.
+
+    Args:
+        num_envs: number of landers N.
+        control_dt: seconds per control step; ``frame_skip = control_dt / timestep``.
+        gravity: vertical gravity in model units (negative is down).
+        num_threads: rollout threads; ``None`` picks :func:`default_num_threads`, 0 steps on the
+            calling thread.
+    """
+
+    def __init__(
+        self,
+        num_envs: int,
+        control_dt: float,
+        gravity: float,
+        num_threads: int | None = None,
+    ) -> None:
+        base = mujoco.MjModel.from_xml_path(str(MODEL_PATH))
+        frame_skip = round(control_dt / base.opt.timestep)
+        if frame_skip < 1 or abs(frame_skip * base.opt.timestep - control_dt) > 1e-9:
+            raise ValueError(
+                f"control_dt={control_dt} must be a multiple of the timestep {base.opt.timestep}"
+            )
+        base.opt.gravity[:] = (0.0, 0.0, gravity)
+        self.model = base
+        self.num_envs = num_envs
+        self.frame_skip = frame_skip
+        self.control_dt = control_dt
+        self.actuator = {name: base.actuator(name).id for name in ACTUATORS}
+        self.qpos_index = {name: int(base.joint(name).qposadr[0]) for name in JOINTS}
+        self.total_mass = float(base.body("hull").subtreemass[0])
+        self._init_feet(base)
+        self.terrain_geoms = np.array([base.geom(f"terrain_{k}").id for k in range(8)])
+        self.fill_geoms = np.array([base.geom(f"terrain_fill_{k}").id for k in range(8)])
+        # Compiled flat, these geoms were flagged as sharing their body's orientation, which makes
+        # MuJoCo ignore geom_quat; they are rotated per lander, so clear the flag.
+        moving = np.concatenate([self.terrain_geoms, self.fill_geoms])
+        base.geom_sameframe[moving] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
+        self.models: list[mujoco.MjModel] = []
+
+        threads = default_num_threads(num_envs) if num_threads is None else num_threads
+        self.num_threads = threads
+        self._pool = rollout.Rollout(nthread=threads)
+        self._datas = [mujoco.MjData(base) for _ in range(max(threads, 1))]
+
+        self.nstate = mujoco.mj_stateSize(base, STATE_SPEC)
+        self.nq, self.nv, self.nu = base.nq, base.nv, base.nu
+        # The state vector is [time, qpos, qvel, ...]: positions start after the time entry.
+        self._qpos = slice(1, 1 + self.nq)
+        self._qvel = slice(1 + self.nq, 1 + self.nq + self.nv)
+        reference = mujoco.MjData(base)
+        initial = np.empty(self.nstate)
+        mujoco.mj_getState(base, reference, initial, STATE_SPEC)
+        self.state = np.tile(initial, (num_envs, 1))
+        self._control = np.zeros((num_envs, frame_skip, self.nu))
+        self._state_out = np.empty((num_envs, frame_skip, self.nstate))
+        self._sensor_out = np.zeros((num_envs, frame_skip, base.nsensordata))
+        self.configure()
+
+    def configure(
+        self,
+        main_force: float | None = None,
+        side_force: float | None = None,
+        attitude_gain: float | None = None,
+        attitude_torque: float | None = None,
+    ) -> None:
+        """Set engine forces (N), the attitude servo's gain (N m s) and torque bound (N m).
+
+        ``None`` keeps lander.xml's value. Call before the first reset: it rebuilds the per-lander
+        models from the base model.
+        """
+        base = self.model
+        main, lateral = self.actuator["main_engine"], self.actuator["main_engine_lateral"]
+        if main_force is not None:
+            base.actuator_gear[main, 2] = main_force
+            base.actuator_gear[lateral, 0] = main_force
+        if side_force is not None:
+            for name in ("left_engine", "right_engine"):
+                base.actuator_gear[self.actuator[name], 2] = side_force
+        attitude = self.actuator["attitude"]
+        if attitude_gain is not None:
+            # A velocity actuator: force = gain * ctrl - gain * qvel.
+            base.actuator_gainprm[attitude, 0] = attitude_gain
+            base.actuator_biasprm[attitude, 2] = -attitude_gain
+        if attitude_torque is not None:
+            base.actuator_forcerange[attitude] = (-attitude_torque, attitude_torque)
+        self.models = [copy.copy(base) for _ in range(self.num_envs)]
+
+    def _init_feet(self, model: mujoco.MjModel) -> None:
+        """Planar geometry of the legs, read from the model, for :meth:`feet`."""
+        hinges, feet, signs = [], [], []
+        for side in ("left_leg", "right_leg"):
+            geom = model.geom(side)
+            axis = np.zeros(3)
+            mujoco.mju_rotVecQuat(axis, np.array([0.0, 0.0, geom.size[1]]), geom.quat)
+            ends = [geom.pos + axis, geom.pos - axis]
+            foot = min(ends, key=lambda end: end[2])  # the capsule's lower end
+            hinges.append(model.body(side).pos[[0, 2]])
+            feet.append(foot[[0, 2]])
+            # Counter-clockwise (camera view) is a rotation about -y.
+            signs.append(-model.joint(side).axis[1])
+        self._leg_hinge = np.array(hinges)  # (2, 2) in the hull frame
+        self._foot = np.array(feet)  # (2, 2) in the leg frames
+        self._leg_sign = np.array(signs)
+        self.foot_radius = float(model.geom("left_leg").size[0])
+
+    def feet(self) -> tuple[np.ndarray, np.ndarray]:
+        """World x of both feet (N, 2) and the height of their lowest point (N,)."""
+        q = self.qpos
+        leg = q[:, 3:5] * self._leg_sign  # (N, 2) counter-clockwise leg angles
+        cos_leg, sin_leg = np.cos(leg), np.sin(leg)
+        fx, fz = self._foot[:, 0], self._foot[:, 1]
+        # Foot in the hull frame: hinge + R(leg) foot.
+        hx = self._leg_hinge[:, 0] + cos_leg * fx - sin_leg * fz
+        hz = self._leg_hinge[:, 1] + sin_leg * fx + cos_leg * fz
+        cos_a, sin_a = np.cos(q[:, 2:3]), np.sin(q[:, 2:3])
+        world_x = q[:, 0:1] + cos_a * hx - sin_a * hz
+        world_z = q[:, 1:2] + sin_a * hx + cos_a * hz
+        return world_x, world_z.min(axis=1) - self.foot_radius
+
+    # ------------------------------------------------------------------ state access
+    @property
+    def qpos(self) -> np.ndarray:
+        """(N, nq) current positions: x, z, angle, left leg, right leg (a view)."""
+        return self.state[:, self._qpos]
+
+    @property
+    def qvel(self) -> np.ndarray:
+        """(N, nv) current velocities (a view)."""
+        return self.state[:, self._qvel]
+
+    def set_state(self, index: int, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Place lander ``index`` at ``qpos`` with velocity ``qvel`` (time restarts at 0)."""
+        self.state[index] = 0.0
+        self.state[index, self._qpos] = qpos
+        self.state[index, self._qvel] = qvel
+
+    def set_terrain(self, index: int, heights: np.ndarray) -> None:
+        """Give lander ``index`` the ground with vertex ``heights`` (see :mod:`.terrain`)."""
+        model = self.models[index]
+        pos, quat, size, fill = terrain.segment_boxes(heights)
+        geoms = self.terrain_geoms
+        model.geom_pos[geoms] = pos
+        model.geom_quat[geoms] = quat
+        model.geom_size[geoms] = size
+        # Bounding sphere and local bounding box are compiled from the size: keep them in step.
+        model.geom_rbound[geoms] = np.linalg.norm(size, axis=1)
+        model.geom_aabb[geoms, 3:] = size
+        fills = self.fill_geoms
+        model.geom_pos[fills, 2] = fill[:, 0]
+        model.geom_size[fills, 2] = np.maximum(fill[:, 1], terrain.MIN_FILL_HALF_HEIGHT)
+        model.geom_aabb[fills, 3:] = model.geom_size[fills]
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, ctrl: np.ndarray) -> Contacts:
+        """Advance every lander one control step with actuator controls ``ctrl`` (N, nu)."""
+        self._control[:] = ctrl[:, None, :]
+        self._pool.rollout(
+            self.models,
+            self._datas,
+            self.state,
+            self._control,
+            control_spec=CONTROL_SPEC,
+            skip_checks=True,
+            nstep=self.frame_skip,
+            state=self._state_out,
+            sensordata=self._sensor_out,
+        )
+        np.copyto(self.state, self._state_out[:, -1])
+        touch = self._sensor_out
+        return Contacts(
+            hull=touch[:, :, 0].max(axis=1) > 0.0,
+            left_leg=touch[:, -1, 1] > 0.0,
+            right_leg=touch[:, -1, 2] > 0.0,
+        )
+
+    def close(self) -> None:
+        """Shut the thread pool down (idempotent)."""
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None

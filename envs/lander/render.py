@@ -1,0 +1,75 @@
+"""Off-screen frames of one lander of a batch (MuJoCo's renderer; ``MUJOCO_GL=osmesa`` on CPUs).
+
+The renderer keeps its own copy of the model and one MjData: to draw lander ``i`` it copies that
+lander's terrain geoms and physics state in, lights the flames of the engines that fired on the
+last step, and renders through a fixed orthographic camera that frames the whole scene (pad and
+flags included). Nothing here touches the simulation.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import mujoco
+import numpy as np
+
+from .core import LanderBatch
+from .physics import STATE_SPEC, LanderPhysics
+from .task_base import Commands
+
+#: Flame opacity at full throttle (the flames are invisible when the engine is off).
+FLAME_ALPHA = 0.9
+#: Frame sizes (height, width): Gymnasium's 600 x 400 viewport, the paper's square scene.
+LAND_FRAME = (400, 600)
+PAPER_FRAME = (500, 500)
+
+
+class LanderRenderer:
+    """Draws lander ``index`` of ``physics`` through ``camera`` at ``frame`` = (height, width)."""
+
+    def __init__(self, physics: LanderPhysics, camera: str, frame: tuple[int, int]) -> None:
+        self.physics = physics
+        self.camera = camera
+        self.height, self.width = frame
+        self.model = copy.copy(physics.model)
+        self.data = mujoco.MjData(self.model)
+        self._geoms = np.concatenate([physics.terrain_geoms, physics.fill_geoms])
+        self._flames = [
+            self.model.geom(name).id for name in ("main_flame", "left_flame", "right_flame")
+        ]
+        self._renderer: mujoco.Renderer | None = None
+
+    def render(self, index: int, commands: Commands) -> np.ndarray:
+        """An (H, W, 3) uint8 frame of lander ``index``."""
+        if not 0 <= index < self.physics.num_envs:
+            raise ValueError(
+                f"index={index} is not allowed: expected 0..{self.physics.num_envs - 1}"
+            )
+        source, model = self.physics.models[index], self.model
+        for field in ("geom_pos", "geom_quat", "geom_size"):
+            getattr(model, field)[self._geoms] = getattr(source, field)[self._geoms]
+        throttle = (
+            commands.main[index],
+            max(-commands.side[index], commands.rate[index] > 0),
+            max(commands.side[index], commands.rate[index] < 0),
+        )
+        for geom, power in zip(self._flames, throttle):
+            model.geom_rgba[geom, 3] = FLAME_ALPHA * min(float(power), 1.0)
+        mujoco.mj_setState(model, self.data, self.physics.state[index], STATE_SPEC)
+        mujoco.mj_forward(model, self.data)
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(model, self.height, self.width)
+        self._renderer.update_scene(self.data, camera=self.camera)
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def make_renderer(batch: LanderBatch) -> LanderRenderer:
+    """The renderer for ``batch``'s task: Gymnasium's viewport for land, the paper's scene else."""
+    if batch.task.name == "land":
+        return LanderRenderer(batch.physics, "scene", LAND_FRAME)
+    return LanderRenderer(batch.physics, "paper_scene", PAPER_FRAME)
