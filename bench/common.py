@@ -54,7 +54,9 @@ def write_section(name: str, body: str, command: str) -> None:
         f"{body.strip()}\n<!-- end {name} -->\n"
     )
     text = RESULTS.read_text() if RESULTS.exists() else HEADER
-    pattern = re.compile(rf"<!-- begin {re.escape(name)} -->.*?<!-- end {re.escape(name)} -->\n", re.S)
+    pattern = re.compile(
+        rf"<!-- begin {re.escape(name)} -->.*?<!-- end {re.escape(name)} -->\n", re.S
+    )
     text = pattern.sub(lambda _: section, text) if pattern.search(text) else text + "\n" + section
     tmp = RESULTS.with_suffix(".md.tmp")
     tmp.write_text(text)

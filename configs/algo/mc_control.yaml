@@ -1,0 +1,3 @@
+defaults:
+  - tabular_schema
+name: mc_control

@@ -1,0 +1,3 @@
+defaults:
+  - dp_schema
+name: policy_iteration

@@ -1,0 +1,3 @@
+defaults:
+  - tabular_schema
+name: q_learning

@@ -1,0 +1,3 @@
+defaults:
+  - dp_schema
+name: q_value_iteration

@@ -1,0 +1,3 @@
+defaults:
+  - tabular_schema
+name: sarsa_lambda

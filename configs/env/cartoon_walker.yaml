@@ -1,0 +1,4 @@
+defaults:
+  - finite_schema
+name: cartoon_walker
+max_steps: 100

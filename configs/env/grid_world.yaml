@@ -1,0 +1,3 @@
+defaults:
+  - finite_schema
+name: grid_world

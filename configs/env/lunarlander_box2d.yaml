@@ -1,0 +1,7 @@
+# Gymnasium's LunarLander-v3 (Box2D) through TorchRL's GymEnv.
+defaults:
+  - gym_schema
+name: gym
+id: LunarLander-v3
+num_envs: 8
+success_return: 200.0

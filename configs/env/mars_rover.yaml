@@ -1,0 +1,3 @@
+defaults:
+  - finite_schema
+name: mars_rover

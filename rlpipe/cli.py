@@ -1,0 +1,122 @@
+"""The `rlpipe` command: train, eval, list (Hydra configs underneath).
+
+    rlpipe train [experiment=NAME] [key=value ...]     a run from configs/experiment/NAME.yaml
+    rlpipe train resume=RUN_DIR [key=value ...]        continue a run from its last checkpoint
+    rlpipe eval RUN_DIR [episodes=N] [video=K]         evaluate a run's latest checkpoint
+    rlpipe list                                        experiments, environments, algorithms
+
+A bad config or bad input ends with one line on stderr naming what is wrong and what is
+allowed, exit code 2, and no run folder.
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+
+from rlpipe.config import RlpipeError
+
+USAGE = __doc__.split("\n\n")[1]
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        return _dispatch(argv)
+    except RlpipeError as err:
+        print(f"rlpipe: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("rlpipe: interrupted", file=sys.stderr)
+        return 130
+
+
+def _dispatch(argv: list[str]) -> int:
+    if not argv or argv[0] in ("-h", "--help", "help"):
+        print(f"usage:\n{USAGE}")
+        return 0 if argv else 2
+    command, rest = argv[0], argv[1:]
+    if command == "train":
+        return _train(rest)
+    if command == "eval":
+        return _eval(rest)
+    if command == "list":
+        return _list()
+    raise RlpipeError(f"unknown command {command!r}; allowed: train, eval, list")
+
+
+def _overrides(args: list[str]) -> list[str]:
+    for arg in args:
+        if "=" not in arg:
+            raise RlpipeError(
+                f"argument {arg!r} is not key=value; allowed: key=value overrides "
+                "(e.g. experiment=mars_rover_value_iteration seed=1)"
+            )
+    return list(args)
+
+
+def _train(args: list[str]) -> int:
+    from rlpipe import session
+    from rlpipe.config import compose_run
+
+    overrides = _overrides(args)
+    resume = [o.split("=", 1)[1] for o in overrides if o.split("=", 1)[0] == "resume"]
+    if resume:
+        rest = [o for o in overrides if o.split("=", 1)[0] != "resume"]
+        composed = session.compose_resume(resume[-1], rest)
+    else:
+        composed = compose_run(overrides)
+    return session.train(composed)
+
+
+def _eval(args: list[str]) -> int:
+    from rlpipe.evaluation_run import evaluate_run
+
+    if not args or "=" in args[0]:
+        raise RlpipeError(
+            "rlpipe eval needs a run folder first; allowed: rlpipe eval RUN_DIR "
+            "[episodes=N] [video=K]"
+        )
+    options = {}
+    for item in _overrides(args[1:]):
+        key, value = item.split("=", 1)
+        if key not in ("episodes", "video"):
+            raise RlpipeError(f"{key}={value!r} is not an eval option; allowed: episodes, video")
+        if not value.isdigit() or (key == "episodes" and int(value) < 1):
+            raise RlpipeError(
+                f"{key}={value!r} is not allowed; allowed: an integer "
+                f"{'>= 1' if key == 'episodes' else '>= 0'}"
+            )
+        options[key] = int(value)
+    result = evaluate_run(args[0], **options)
+    for key, value in result.items():
+        print(f"{key:24s} {value}")
+    return 0
+
+
+def _list() -> int:
+    from importlib import resources
+
+    import gymnasium as gym
+
+    from rlpipe.config import options
+    from rlpipe.make import ALGOS, ENVS
+
+    folder = resources.files("rlpipe.configs").joinpath("experiment")
+    print("experiments (rlpipe train experiment=NAME):")
+    for name in options("experiment"):
+        lines = folder.joinpath(f"{name}.yaml").read_text().splitlines()
+        about = next((ln[1:].strip() for ln in lines[1:] if ln.startswith("#")), "")
+        print(f"  {name:36s} {about}")
+    print("environments (env=NAME):")
+    for name in options("env"):
+        print(f"  {name}")
+    print("env factories (env.name):  " + ", ".join(ENVS))
+    print("Gymnasium ids: " + ", ".join(sorted(i for i in gym.registry if i.startswith("rlpipe/"))))
+    print("algorithms (algo=NAME):    " + ", ".join(ALGOS))
+    return 0
+
+
+if __name__ == "__main__":
+    warnings.simplefilter("default")
+    sys.exit(main())

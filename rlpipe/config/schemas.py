@@ -1,0 +1,283 @@
+"""Config schemas: one dataclass per config group option, every field documented and checked.
+
+Hydra checks the YAML files in ``configs/`` and every command-line override against these types
+(unknown keys and wrong types are refused); ``validate`` then checks the ranges.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from omegaconf import MISSING
+
+from .base import ConfigError, Schema, between, each, ge, gt, one_of, opt, optional
+
+OBSERVATIONS = ("index", "one_hot")
+
+
+# ---------------------------------------------------------------- environments
+@dataclass
+class FiniteEnvConfig(Schema):
+    """A finite world (Mars rover, grid world, Cartoon Walker) as a batched TorchRL env."""
+
+    name: str = opt(MISSING, one_of("mars_rover", "grid_world", "cartoon_walker"))
+    """Which world (registry key in rlpipe.make.ENVS)."""
+    num_envs: int = opt(1, ge(1))
+    """Worlds stepped together in one batched env."""
+    observation: str = opt("one_hot", one_of(*OBSERVATIONS))
+    """State encoding: the state's index, or a one-hot vector."""
+    max_steps: int = opt(100, ge(1))
+    """Time limit of an episode (truncation)."""
+    start: Any = None
+    """Start state: an index (as the texts number it, see the world), or null for the default."""
+    misstep_prob: float = opt(0.0, between(0.0, 1.0))
+    """Mars rover only: probability that the rover moves the other way (the lecture uses 0.1)."""
+
+
+@dataclass
+class LanderEnvConfig(Schema):
+    """The MuJoCo lunar lander (rlpipe.envs.LanderEnv)."""
+
+    name: str = opt("lander", one_of("lander"))
+    """Registry key in rlpipe.make.ENVS."""
+    task: str = opt("land", one_of("land", "direct_landing", "stable_control"))
+    """Which task: Gymnasium's landing, or the paper's direct landing / stable control."""
+    num_envs: int = opt(16, ge(1))
+    """Landers stepped together in one call into MuJoCo."""
+    continuous: bool = False
+    """Continuous throttle (Box(-1, 1, (2,))) instead of discrete engine actions."""
+    max_steps: int | None = opt(None, optional(ge(1)))
+    """Time limit of an episode in control steps; null: the task's default."""
+    options: dict[str, Any] = opt(factory=dict)
+    """Further task options passed to LanderEnv (gravity, enable_wind, wind_power, ...)."""
+
+
+@dataclass
+class GymEnvConfig(Schema):
+    """Any Gymnasium env through TorchRL's GymEnv (e.g. LunarLander-v3, CartPole-v1)."""
+
+    name: str = opt("gym", one_of("gym"))
+    """Registry key in rlpipe.make.ENVS."""
+    id: str = MISSING
+    """The Gymnasium id, e.g. LunarLander-v3."""
+    num_envs: int = opt(1, ge(1))
+    """Copies stepped together (a Gymnasium vector env when > 1)."""
+    max_steps: int | None = opt(None, optional(ge(1)))
+    """Time limit in steps; null: the env's registered limit."""
+    success_return: float | None = None
+    """Episodes with at least this return count as successes (null: no success rate)."""
+    kwargs: dict[str, Any] = opt(factory=dict)
+    """Keyword arguments passed to gymnasium.make."""
+
+
+# ---------------------------------------------------------------- algorithms
+@dataclass
+class DPConfig(Schema):
+    """Dynamic programming on the world's own model (P, R, terminal)."""
+
+    name: str = opt(
+        MISSING,
+        one_of("value_iteration", "q_value_iteration", "policy_iteration", "policy_evaluation"),
+    )
+    """Which solver (registry key in rlpipe.make.ALGOS)."""
+    gamma: float = opt(0.9, between(0.0, 1.0, low_open=True))
+    """Discount factor."""
+    tol: float = opt(1e-10, gt(0.0))
+    """Stop when the largest value change of a sweep is below this."""
+    max_iterations: int = opt(100_000, ge(1))
+    """Upper bound on sweeps."""
+    policy: str = opt("random", one_of("random", "optimal"))
+    """policy_evaluation only: evaluate the uniform random policy or the optimal one."""
+    method: str = opt("sweep", one_of("sweep", "exact"))
+    """policy_evaluation only: iterative sweeps or the exact linear solve."""
+
+
+@dataclass
+class TabularConfig(Schema):
+    """Model-free tabular learners that act only through the env interface."""
+
+    name: str = opt(MISSING, one_of("q_learning", "sarsa", "sarsa_lambda", "mc_control", "td0"))
+    """Which learner (registry key in rlpipe.make.ALGOS)."""
+    gamma: float = opt(0.9, between(0.0, 1.0, low_open=True))
+    """Discount factor."""
+    lr: float = opt(0.1, between(0.0, 1.0, low_open=True))
+    """Step size alpha: lr / n(s, a)^lr_exponent after n visits of (s, a)."""
+    lr_exponent: float = opt(0.0, between(0.0, 1.0))
+    """0: a constant step size; 0.5..1: a decaying one (needed in stochastic worlds; with lr = 1
+    and exponent 1, Monte Carlo averages its returns)."""
+    epsilon_start: float = opt(1.0, between(0.0, 1.0))
+    """Exploration rate at the start (epsilon-greedy / epsilon-soft)."""
+    epsilon_end: float = opt(0.05, between(0.0, 1.0))
+    """Exploration rate after epsilon_decay_frames."""
+    epsilon_decay_frames: int = opt(20_000, ge(1))
+    """Frames over which epsilon falls linearly from start to end."""
+    lambda_: float = opt(0.9, between(0.0, 1.0))
+    """sarsa_lambda only: trace decay lambda."""
+    trace: str = opt("accumulating", one_of("accumulating", "replacing"))
+    """sarsa_lambda only: eligibility trace kind."""
+    policy: str = opt("random", one_of("random", "optimal"))
+    """td0 only: the policy whose values TD(0) predicts."""
+
+
+@dataclass
+class DQNConfig(Schema):
+    """Deep Q-learning from TorchRL parts."""
+
+    name: str = opt("dqn", one_of("dqn"))
+    """Registry key in rlpipe.make.ALGOS."""
+    hidden: list[int] = opt(factory=lambda: [256, 256], check=each(ge(1)))
+    """Hidden layer widths of the Q-network MLP."""
+    activation: str = opt("relu", one_of("relu", "tanh", "elu", "sigmoid"))
+    """Activation between the hidden layers."""
+    dueling: bool = False
+    """Dueling head: V(s) + A(s, a) - mean A."""
+    gamma: float = opt(0.99, between(0.0, 1.0, low_open=True))
+    """Discount factor."""
+    loss: str = opt("huber", one_of("huber", "l2"))
+    """TD-error loss."""
+    double_dqn: bool = True
+    """Double DQN: the online network picks the next action, the target network values it."""
+    optimizer: str = opt("adam", one_of("adam", "adamw", "adadelta"))
+    """Optimizer."""
+    lr: float = opt(6.3e-4, gt(0.0))
+    """Learning rate."""
+    weight_decay: float = opt(0.0, ge(0.0))
+    """Weight decay (adamw, adadelta)."""
+    max_grad_norm: float | None = opt(10.0, optional(gt(0.0)))
+    """Clip the gradient norm to this before each step; null: no clipping."""
+    batch_size: int = opt(128, ge(1))
+    """Mini-batch size of each update."""
+    updates_per_batch: float = opt(1.0, gt(0.0))
+    """Gradient updates per collected batch (fractions accumulate across batches)."""
+    buffer_size: int = opt(50_000, ge(1))
+    """Replay buffer capacity (the most recent transitions)."""
+    prioritized: bool = False
+    """Prioritized replay (TensorDictPrioritizedReplayBuffer) instead of uniform."""
+    alpha: float = opt(0.6, ge(0.0))
+    """Prioritized replay: priority exponent."""
+    beta_start: float = opt(0.4, between(0.0, 1.0))
+    """Prioritized replay: importance-weight exponent at the start, annealed to 1."""
+    n_step: int = opt(1, ge(1))
+    """n-step returns (1: the one-step Bellman target)."""
+    target_update: str = opt("soft", one_of("soft", "hard"))
+    """Target network update: soft (Polyak, tau) or hard (a copy every hard_update_period)."""
+    tau: float = opt(0.01, between(0.0, 1.0, low_open=True))
+    """Soft update: W_target = tau W + (1 - tau) W_target (the lecture: 0.01)."""
+    hard_update_period: int = opt(250, ge(1))
+    """Hard update: updates between copies."""
+    epsilon_schedule: str = opt("linear", one_of("linear", "episode"))
+    """Epsilon annealed linearly over frames, or multiplied by epsilon_decay each episode."""
+    epsilon_start: float = opt(1.0, between(0.0, 1.0))
+    """Exploration rate at the start."""
+    epsilon_end: float = opt(0.01, between(0.0, 1.0))
+    """Exploration rate at the end."""
+    epsilon_anneal_frames: int = opt(50_000, ge(1))
+    """Linear schedule: frames from start to end."""
+    epsilon_decay: float = opt(0.995, between(0.0, 1.0, low_open=True))
+    """Episode schedule: factor per finished episode."""
+
+    def _cross_checks(self, prefix: str) -> None:
+        if self.buffer_size < self.batch_size:
+            raise ConfigError(
+                f"{prefix}buffer_size",
+                self.buffer_size,
+                f"a capacity >= {prefix}batch_size ({self.batch_size})",
+                "is too small",
+            )
+
+
+# ---------------------------------------------------------------- run-wide groups
+@dataclass
+class CollectorConfig(Schema):
+    """How frames are collected (TorchRL collectors) and how many."""
+
+    total_frames: int = opt(100_000, ge(1))
+    """Environment frames to collect in the whole run (the step axis of every metric)."""
+
+
+@dataclass
+class EvalConfig(Schema):
+    """Greedy evaluation on a separate env."""
+
+    episodes: int = opt(100, ge(1))
+    """Episodes per evaluation (and for the final one in summary.json)."""
+    every_frames: int = opt(25_000, ge(1))
+    """Evaluate every this many collected frames."""
+    num_envs: int = opt(100, ge(1))
+    """Evaluation envs stepped together (each plays whole episodes)."""
+    goal_return: float | None = None
+    """The goal: mean return over `episodes` episodes (null: none). summary.json records when the
+    goal was first met (frames, seconds)."""
+    goal_success_rate: float | None = opt(None, optional(between(0.0, 1.0)))
+    """The goal's success rate, where the task defines success (null: none)."""
+    stop_at_goal: bool = False
+    """End the run when the goal is first met."""
+
+
+@dataclass
+class CheckpointConfig(Schema):
+    """Checkpoints in the run folder's checkpoints/."""
+
+    every_frames: int = opt(50_000, ge(1))
+    """Save every this many collected frames (and at the end)."""
+    keep: int = opt(3, ge(1))
+    """Keep the most recent this many checkpoints."""
+
+
+@dataclass
+class WandbConfig(Schema):
+    """Weights & Biases tracking (offline files by default: nothing leaves the machine)."""
+
+    mode: str = opt("offline", one_of("offline", "online", "disabled"))
+    """offline: write run files to sync later; online: stream to the server; disabled: none."""
+    project: str = "rlpipe"
+    """W&B project."""
+    entity: str | None = None
+    """W&B entity (team or user); null: your default."""
+    group: str | None = None
+    """W&B group (a sweep's runs share one); null: the experiment name."""
+    tags: list[str] = opt(factory=list)
+    """W&B tags."""
+
+
+@dataclass
+class LoggerConfig(Schema):
+    """Metrics: metrics.csv (always), W&B, and the progress bar."""
+
+    wandb: WandbConfig = opt(factory=WandbConfig)
+    """Weights & Biases settings."""
+    every_frames: int = opt(5_000, ge(1))
+    """Write a row of training metrics every this many frames."""
+    progress: str = opt("auto", one_of("auto", "always", "never"))
+    """Progress bar: auto shows it only on a terminal."""
+
+
+@dataclass
+class RunConfig(Schema):
+    """One run: an env, an algorithm, and how to collect, evaluate, checkpoint and log."""
+
+    seed: int = 0
+    """Seeds Python, NumPy, torch and the envs."""
+    run_dir: str | None = None
+    """Run folder; null: runs/<experiment>-<timestamp>."""
+    resume: str | None = None
+    """A run folder to continue from its latest checkpoint."""
+    threads: int = opt(1, ge(1))
+    """torch intra-op threads of the learner."""
+    env: Any = MISSING
+    """The environment (configs/env/)."""
+    algo: Any = MISSING
+    """The algorithm (configs/algo/)."""
+    collector: CollectorConfig = opt(factory=CollectorConfig)
+    """Frame collection."""
+    eval: EvalConfig = opt(factory=EvalConfig)
+    """Evaluation."""
+    checkpoint: CheckpointConfig = opt(factory=CheckpointConfig)
+    """Checkpoints."""
+    logger: LoggerConfig = opt(factory=LoggerConfig)
+    """Tracking."""
+
+
+ENV_SCHEMAS = {"finite": FiniteEnvConfig, "lander": LanderEnvConfig, "gym": GymEnvConfig}
+ALGO_SCHEMAS = {"dp": DPConfig, "tabular": TabularConfig, "dqn": DQNConfig}

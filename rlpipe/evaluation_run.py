@@ -1,0 +1,49 @@
+"""`rlpipe eval RUN_DIR`: evaluate a run's latest checkpoint, print and keep the figures."""
+
+from __future__ import annotations
+
+import datetime as dt
+from typing import Any
+
+from rlpipe import checkpoint, make
+from rlpipe.config import RlpipeError
+from rlpipe.evaluate import run_episodes, save_video
+from rlpipe.fileio import write_json
+from rlpipe.runs import RunFolder
+from rlpipe.session import compose_resume
+
+VIDEO_FPS = {"lander": 50}
+"""Frames per second of evaluation videos, by env.name (the env's control rate)."""
+
+
+def evaluate_run(
+    run_dir: str, episodes: int | None = None, video: int | None = None
+) -> dict[str, Any]:
+    run = RunFolder.open(run_dir)
+    composed = compose_resume(run_dir, [])
+    cfg = composed.cfg
+    latest = checkpoint.latest(run.checkpoints)
+    if latest is None:
+        raise RlpipeError(
+            f"run folder {run_dir!r} has no checkpoint yet; allowed: a run that "
+            "saved at least one checkpoint"
+        )
+    payload = checkpoint.load(latest, composed.experiment)
+    episodes = episodes or cfg.eval.episodes
+    record = video or 0
+    env = make.make_env(
+        cfg.env, num_envs=min(cfg.eval.num_envs, episodes), seed=cfg.seed + make.EVAL_SEED_OFFSET
+    )
+    policy = make.ALGOS[cfg.algo.name].policy(cfg, payload["state"], env)
+    render = getattr(env, "render", None) if cfg.env.name == "lander" else None
+    stats = run_episodes(env, policy, episodes, record=record if render else 0, render=render)
+    result: dict[str, Any] = {**stats.summary(), "checkpoint/frames": payload["frames"]}
+    stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    for i, frames in enumerate(stats.frames):
+        path = save_video(
+            frames, run.videos / f"eval-{stamp}-{i}.mp4", VIDEO_FPS.get(cfg.env.name, 30)
+        )
+        result[f"video/{i}"] = str(path)
+    (run.path / "eval").mkdir(exist_ok=True)
+    write_json(run.path / "eval" / f"eval-{stamp}.json", result)
+    return result

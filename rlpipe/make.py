@@ -1,0 +1,135 @@
+"""Factories and registries: the one place that maps config names to code.
+
+``ENVS`` maps ``env.name`` to a factory of batched TorchRL envs; ``ALGOS`` maps ``algo.name`` to
+its training loop and the policy it leaves behind. Tests are parametrized over both.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from torchrl.envs import EnvBase, StepCounter, TransformedEnv
+
+from rlpipe.config import ConfigError, RunConfig
+
+EVAL_SEED_OFFSET = 10_000
+"""Evaluation envs draw from seed + this, apart from the training envs' streams."""
+
+
+# ---------------------------------------------------------------- environments
+def finite_world(env_cfg):
+    """The FiniteMDP a finite env config describes (start given in the texts' numbering)."""
+    from rlpipe.envs import CartoonWalker, GridWorld, MarsRover
+
+    start = {} if env_cfg.start is None else {"start_state": env_cfg.start}
+    try:
+        if env_cfg.name == "mars_rover":
+            return MarsRover(misstep_prob=env_cfg.misstep_prob, **start)
+        if env_cfg.name == "grid_world":
+            return GridWorld(**start)
+        return CartoonWalker(**start)
+    except ValueError as err:
+        raise ConfigError(
+            "env.start",
+            env_cfg.start,
+            str(err).split("allowed: ")[-1],
+            "is not a state of this world",
+        ) from None
+
+
+def _finite_env(env_cfg, num_envs: int, seed: int | None) -> EnvBase:
+    env = finite_world(env_cfg).torchrl_env(num_envs, env_cfg.observation, seed=seed)
+    return TransformedEnv(env, StepCounter(max_steps=env_cfg.max_steps))
+
+
+def _lander_env(env_cfg, num_envs: int, seed: int | None) -> EnvBase:
+    from rlpipe.envs import LanderEnv
+
+    options = dict(env_cfg.options)
+    if env_cfg.max_steps is not None:
+        options["max_steps"] = env_cfg.max_steps
+    try:
+        return LanderEnv(
+            num_envs=num_envs,
+            task=env_cfg.task,
+            continuous=env_cfg.continuous,
+            seed=seed,
+            **options,
+        )
+    except (TypeError, ValueError) as err:
+        raise ConfigError("env.options", dict(env_cfg.options), str(err), "is refused") from None
+
+
+def _gym_env(env_cfg, num_envs: int, seed: int | None) -> EnvBase:
+    from torchrl.envs import GymEnv
+
+    env = GymEnv(env_cfg.id, num_envs=num_envs if num_envs > 1 else 0, **env_cfg.kwargs)
+    if seed is not None:
+        env.set_seed(seed)
+    if env_cfg.max_steps is not None:
+        env = TransformedEnv(env, StepCounter(max_steps=env_cfg.max_steps))
+    return env
+
+
+ENVS: dict[str, Callable[[Any, int, int | None], EnvBase]] = {
+    "mars_rover": _finite_env,
+    "grid_world": _finite_env,
+    "cartoon_walker": _finite_env,
+    "lander": _lander_env,
+    "gym": _gym_env,
+}
+FINITE_ENVS = ("mars_rover", "grid_world", "cartoon_walker")
+
+
+def make_env(env_cfg, num_envs: int | None = None, seed: int | None = None) -> EnvBase:
+    """A batched TorchRL env for ``env_cfg`` (num_envs defaults to the config's)."""
+    return ENVS[env_cfg.name](env_cfg, num_envs or env_cfg.num_envs, seed)
+
+
+# ---------------------------------------------------------------- algorithms
+@dataclass(frozen=True)
+class Algorithm:
+    """A training loop, the policy its checkpoint holds, and the envs it runs on."""
+
+    train: Callable[..., dict]
+    policy: Callable[..., Any]
+    envs: tuple[str, ...] | None = None
+    """env.name values it accepts; None: any env."""
+
+
+def _registry() -> dict[str, Algorithm]:
+    from rlpipe import tabular_runs
+
+    algos = {name: tabular_runs.DP for name in tabular_runs.DP_SOLVERS}
+    algos.update({name: tabular_runs.LEARNER for name in tabular_runs.LEARNERS})
+    return algos
+
+
+ALGOS: dict[str, Algorithm] = _registry()
+
+
+def check_compatible(cfg: RunConfig) -> None:
+    """Refuse, before any file is written, an algorithm on an env it cannot run on, a start
+    state the world does not have, and env ids nothing knows."""
+    algo = ALGOS[cfg.algo.name]
+    if algo.envs is not None and cfg.env.name not in algo.envs:
+        raise ConfigError(
+            "env",
+            cfg.env.name,
+            f"for algo {cfg.algo.name}: one of " + ", ".join(algo.envs),
+            "does not fit the algorithm",
+        )
+    if cfg.env.name in FINITE_ENVS:
+        finite_world(cfg.env)
+    if cfg.env.name == "gym":
+        import gymnasium as gym
+
+        if cfg.env.id not in gym.registry:
+            raise ConfigError(
+                "env.id",
+                cfg.env.id,
+                "a registered Gymnasium id such as LunarLander-v3, CartPole-v1 or rlpipe/Lander-v0",
+                "is unknown",
+            )

@@ -1,0 +1,160 @@
+"""A training run's lifecycle, shared by every algorithm family.
+
+``train(composed)`` creates (or reopens) the run folder, builds the ``Session`` a training loop
+talks to, calls the algorithm's ``train(session)`` and writes summary.json. The loop itself
+stays in the algorithm's module (collect, update, evaluate, log, checkpoint), readable top to
+bottom; the session only does the bookkeeping every loop needs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import time
+from typing import Any
+
+import torch
+
+from rlpipe import checkpoint
+from rlpipe.config import Composed, RlpipeError, compose_run
+from rlpipe.runs import RunFolder
+from rlpipe.seeding import seed_everything
+from rlpipe.tracking import Tracker
+
+EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+
+class Session:
+    """Config, run folder, tracker, checkpoints, timing and stop requests of one run."""
+
+    def __init__(self, composed: Composed, run: RunFolder, resume: dict[str, Any] | None = None):
+        self.composed, self.cfg, self.run = composed, composed.cfg, run
+        self.experiment = composed.experiment
+        self.resume_state: dict[str, Any] | None = resume["state"] if resume else None
+        self.start_frames = resume["frames"] if resume else 0
+        self._time_offset = resume["time_s"] if resume else 0.0
+        self._t0 = time.perf_counter()
+        self.signal: int | None = None
+        self.goal: dict[str, float] = dict(resume["state"].get("goal", {})) if resume else {}
+        self.tracker = Tracker(
+            run,
+            self.cfg.logger,
+            self.experiment,
+            config=_container(composed),
+            total_frames=self.cfg.collector.total_frames,
+            start_frames=self.start_frames,
+            resume_step=self.start_frames if resume else None,
+        )
+        torch.set_num_threads(self.cfg.threads)
+        seed_everything(self.cfg.seed)
+        if resume:
+            checkpoint.set_rng_state(resume["rng"])
+
+    # ------------------------------------------------------------ time and stopping
+    def elapsed(self) -> float:
+        """Training seconds, including those before a resume."""
+        return self._time_offset + time.perf_counter() - self._t0
+
+    def stop_requested(self) -> bool:
+        """True after SIGINT or SIGTERM: the loop saves a final checkpoint and returns."""
+        return self.signal is not None
+
+    def _on_signal(self, signum, frame) -> None:
+        if self.signal is not None:  # a second Ctrl-C: stop at once
+            raise KeyboardInterrupt
+        self.signal = signum
+
+    # ------------------------------------------------------------ reporting
+    def log(self, metrics: dict[str, float], frames: int) -> None:
+        self.tracker.log(metrics, frames)
+        self.tracker.progress(frames)
+
+    def record_eval(self, summary: dict[str, float], frames: int) -> bool:
+        """Log an evaluation and note when the goal is first met; True if it is met now."""
+        metrics = {**summary, "time/elapsed_s": self.elapsed()}
+        met = self.goal_met(summary)
+        if met and "goal/frames" not in self.goal:
+            self.goal = {"goal/frames": frames, "goal/seconds": self.elapsed()}
+        self.log(metrics, frames)
+        return met
+
+    def goal_met(self, summary: dict[str, float]) -> bool:
+        ev = self.cfg.eval
+        if ev.goal_return is None and ev.goal_success_rate is None:
+            return False
+        ok = ev.goal_return is None or summary["eval/mean_return"] >= ev.goal_return
+        if ev.goal_success_rate is not None:
+            rate = summary.get("eval/success_rate")
+            ok = ok and rate is not None and rate >= ev.goal_success_rate
+        return ok
+
+    def save(self, frames: int, state: dict[str, Any]) -> None:
+        """Checkpoint the algorithm's state at ``frames`` (metrics so far are flushed first)."""
+        self.tracker.flush()
+        state = {**state, "goal": self.goal}
+        checkpoint.save(
+            self.run.checkpoints,
+            self.experiment,
+            frames,
+            self.elapsed(),
+            state,
+            keep=self.cfg.checkpoint.keep,
+        )
+
+
+def train(composed: Composed) -> int:
+    """Run an experiment to the end; returns the process exit code."""
+    from rlpipe.make import ALGOS, check_compatible
+
+    check_compatible(composed.cfg)
+    resume_dir = composed.cfg.resume
+    if resume_dir:
+        run = RunFolder.open(resume_dir)
+        latest = checkpoint.latest(run.checkpoints)
+        payload = checkpoint.load(latest, composed.experiment) if latest else None
+    else:
+        run, payload = RunFolder.create(composed), None
+    session = None
+    with run.discard_on_error() if not resume_dir else contextlib.nullcontext():
+        session = Session(composed, run, payload)
+    handlers = {s: signal.signal(s, session._on_signal) for s in EXIT_CODES}
+    try:
+        result = ALGOS[composed.cfg.algo.name].train(session)
+    finally:
+        for s, h in handlers.items():
+            signal.signal(s, h)
+    summary = {**result, **session.goal, "time/total_s": session.elapsed()}
+    if session.signal is not None:
+        summary["run/interrupted_by"] = signal.Signals(session.signal).name
+    run.write_summary(summary)
+    session.tracker.close(summary)
+    return EXIT_CODES.get(session.signal, 0)
+
+
+def compose_resume(run_dir: str, overrides: list[str]) -> Composed:
+    """The config of an existing run, with further overrides (e.g. more total frames)."""
+    run = RunFolder.open(run_dir)
+    meta = run.meta()
+    kept = [
+        o for o in meta["overrides"] if o.split("=")[0].lstrip("+") not in ("run_dir", "resume")
+    ]
+    composed = compose_run(
+        [
+            f"experiment={meta['experiment']}",
+            *kept,
+            *overrides,
+            f"run_dir={run_dir}",
+            f"resume={run_dir}",
+        ]
+    )
+    composed.overrides = kept + list(overrides)
+    return composed
+
+
+def _container(composed: Composed) -> dict[str, Any]:
+    from omegaconf import OmegaConf
+
+    return OmegaConf.to_container(composed.resolved, resolve=True)
+
+
+__all__ = ["EXIT_CODES", "RlpipeError", "Session", "compose_resume", "train"]
