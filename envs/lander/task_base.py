@@ -1,26 +1,20 @@
 """What every lander task shares: the per-step data types and the base class.
 
 A task never touches MuJoCo. :class:`~.core.LanderBatch` steps the physics and hands the task a
-:class:`LanderState` of the whole batch; the task decodes actions into engine commands (an (N, 4)
-array, columns :data:`MAIN`, :data:`LEFT`, :data:`RIGHT`, :data:`RATE`) and turns states into
-observations and an :class:`Outcome`. Everything is vectorized over the N landers, with few and
-large numpy operations: at small N the per-operation overhead, not the arithmetic, is the cost.
+:class:`LanderState` of the whole batch; the task turns actions into engine :class:`Commands`, and
+states into observations and an :class:`Outcome` (reward components, termination, success). All
+methods are vectorized over the N landers of a batch.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
 from . import options as opt
 
-#: Columns of a command array: main throttle [0, 1], left and right engine throttles [0, 1],
-#: turn rate commanded to the attitude servo (rad/s, counter-clockwise; paper tasks).
-MAIN, LEFT, RIGHT, RATE = range(4)
-NUM_COMMANDS = 4
 #: Fuel: the side engines (and the paper's attitude control) burn this fraction of the main
 #: engine's rate, Gymnasium's ratio of their per-frame costs (0.03 / 0.3).
 SIDE_FUEL_RATIO = 0.1
@@ -28,61 +22,60 @@ SIDE_FUEL_RATIO = 0.1
 
 @dataclass
 class LanderState:
-    """N landers after a step, in model units (views into the physics state: read, never keep)."""
+    """N landers after a step (arrays of shape (N,) in model units unless noted)."""
 
-    qpos: np.ndarray  # (N, 5): x, z, angle (counter-clockwise from upright), left leg, right leg
-    qvel: np.ndarray  # (N, 5): vx, vz, angular velocity, leg rates
-    prev_velocity: np.ndarray  # (N, 2): vx, vz at the start of the step
-    legs: np.ndarray  # (N, 2) bool: left / right leg touches the ground at the end of the step
-    hull: np.ndarray  # (N,) bool: the hull touched the ground during the step
-    feet_of: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] = field(repr=False)
-    _feet: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
-
-    def feet(self) -> tuple[np.ndarray, np.ndarray]:
-        """x of both feet (N, 2) and the height of their lowest point (N,), computed on demand."""
-        if self._feet is None:
-            self._feet = self.feet_of(self.qpos)
-        return self._feet
+    x: np.ndarray
+    z: np.ndarray
+    angle: np.ndarray  # counter-clockwise tilt from upright, radians
+    vx: np.ndarray
+    vz: np.ndarray
+    omega: np.ndarray  # counter-clockwise, rad/s
+    prev_vx: np.ndarray  # velocity at the start of the step
+    prev_vz: np.ndarray
+    left_contact: np.ndarray  # bool: the leg touches the ground at the end of the step
+    right_contact: np.ndarray
+    hull_contact: np.ndarray  # bool: the hull touched the ground during the step
+    feet_x: np.ndarray  # (N, 2): x of the left and right foot
+    feet_bottom: np.ndarray  # z of the lowest point of the feet
 
     def subset(self, index: np.ndarray) -> LanderState:
-        """The landers ``index`` only (copies)."""
-        return LanderState(
-            self.qpos[index],
-            self.qvel[index],
-            self.prev_velocity[index],
-            self.legs[index],
-            self.hull[index],
-            self.feet_of,
-        )
+        """The landers ``index`` only."""
+        return LanderState(**{key: value[index] for key, value in self.__dict__.items()})
+
+
+@dataclass
+class Commands:
+    """Engine commands for N landers, each (N,)."""
+
+    main: np.ndarray  # main throttle in [0, 1]
+    side: np.ndarray  # side throttle in [-1, 1]: < 0 fires the left engine, > 0 the right one
+    rate: np.ndarray  # turn rate commanded to the attitude servo, rad/s (paper tasks)
 
 
 @dataclass
 class Outcome:
-    """A task's verdict on one step: reward components (N, C) float32 in ``component_names``
-    order, terminated (N,) and success (N,) bool."""
+    """A task's verdict on one step: reward components (N,) and termination/success (N,) bool."""
 
-    components: np.ndarray
+    components: dict[str, np.ndarray]
     terminated: np.ndarray
     success: np.ndarray
 
 
 class LanderTask:
-    """Base class of the tasks: option checks, action validation and decoding.
+    """Base class of the tasks: option checks and action validation.
 
-    Subclasses set the class attributes (``action_table`` maps each discrete action to a row of
-    commands) and implement :meth:`_check_gravity`, :meth:`_continuous_commands`, :meth:`bind`,
-    :meth:`draw_start`, :meth:`start`, :meth:`step` and :meth:`observation_bounds`.
+    Subclasses set the class attributes and implement :meth:`bind`, :meth:`draw_start`,
+    :meth:`start`, :meth:`step`, :meth:`observation_bounds` and the two action decoders.
     """
 
     name: ClassVar[str]
     control_dt: ClassVar[float]
+    num_actions: ClassVar[int]
     observation_dim: ClassVar[int]
     uneven_terrain: ClassVar[bool]
     engine_dispersion: ClassVar[bool]
     component_names: ClassVar[tuple[str, ...]]
     observation_names: ClassVar[tuple[str, ...]]
-    action_names: ClassVar[tuple[str, ...]]
-    action_table: ClassVar[np.ndarray]  # (num_actions, NUM_COMMANDS)
     defaults: ClassVar[dict[str, Any]]
 
     def __init__(self, num_envs: int, continuous: bool = False, **options: Any) -> None:
@@ -101,10 +94,6 @@ class LanderTask:
         self.gravity = self._check_gravity(values["gravity"])
         self._configure(values)
 
-    @property
-    def num_actions(self) -> int:
-        return len(self.action_table)
-
     def _check_gravity(self, value: Any) -> float:
         """Validate the ``gravity`` option; return it in model units (units/s^2)."""
         raise NotImplementedError
@@ -118,42 +107,37 @@ class LanderTask:
         return {name: getattr(self, name) for name in self.defaults}
 
     # ------------------------------------------------------------ actions
-    def check_action(self, action: Any) -> np.ndarray:
-        """``action`` as a validated array (ValueError naming what is wrong)."""
+    def commands(self, action: Any) -> Commands:
+        """Validate and decode a batch of actions (raises ValueError on a bad one)."""
         n = self.num_envs
         action = np.asarray(action)
         if self.continuous:
             if action.shape != (n, 2) or action.dtype.kind != "f":
                 raise ValueError(
-                    f"action must be a float array of shape ({n}, 2) in [-1, 1], "
+                    f"action must be a float array of shape ({n}, 2), "
                     f"got dtype {action.dtype} and shape {action.shape}"
                 )
-            # abs() > 1 is False for NaN, so test "not within" instead.
-            if not (np.abs(action) <= 1.0).all():
+            if not np.isfinite(action).all() or np.abs(action).max() > 1.0:
                 raise ValueError(f"action must be finite and in [-1, 1], got {action.tolist()}")
-            return action
+            return self._continuous_commands(action.astype(np.float64))
         if action.shape != (n,) or action.dtype.kind not in "iu":
             raise ValueError(
-                f"action must be an integer array of shape ({n},) in 0..{self.num_actions - 1}, "
+                f"action must be an integer array of shape ({n},), "
                 f"got dtype {action.dtype} and shape {action.shape}"
             )
-        # One comparison catches both ends: negative integers wrap to huge unsigned values.
-        if (action.astype(np.uint64) >= self.num_actions).any():
+        if action.min() < 0 or action.max() >= self.num_actions:
             raise ValueError(f"action must be in 0..{self.num_actions - 1}, got {action.tolist()}")
-        return action
+        return self._discrete_commands(action)
 
-    def commands(self, action: np.ndarray) -> np.ndarray:
-        """(N, NUM_COMMANDS) engine commands of a validated action batch."""
-        if self.continuous:
-            return self._continuous_commands(action.astype(np.float64))
-        return self.action_table[action]
-
-    def _continuous_commands(self, action: np.ndarray) -> np.ndarray:
+    def _discrete_commands(self, action: np.ndarray) -> Commands:
         raise NotImplementedError
 
-    def fuel_rate(self, commands: np.ndarray) -> np.ndarray:
+    def _continuous_commands(self, action: np.ndarray) -> Commands:
+        raise NotImplementedError
+
+    def fuel_rate(self, commands: Commands) -> np.ndarray:
         """Fuel burnt per second, in seconds of full main-engine burn."""
-        return commands[:, MAIN] + SIDE_FUEL_RATIO * (commands[:, LEFT] + commands[:, RIGHT])
+        return commands.main + SIDE_FUEL_RATIO * np.abs(commands.side)
 
     # ------------------------------------------------------------ episodes
     def bind(self, total_mass: float) -> dict[str, float]:
@@ -169,7 +153,7 @@ class LanderTask:
         raise NotImplementedError
 
     def step(
-        self, state: LanderState, commands: np.ndarray, at_time_limit: np.ndarray
+        self, state: LanderState, commands: Commands, at_time_limit: np.ndarray
     ) -> tuple[np.ndarray, Outcome]:
         """Observation (N, observation_dim) float32 and the :class:`Outcome` of a step."""
         raise NotImplementedError
