@@ -1,7 +1,8 @@
 """Greedy evaluation: whole episodes on a batched env, their statistics, and videos.
 
-Each env of the batch plays exactly one episode per round (finished envs idle until the round
-ends), so short episodes are not over-represented in the statistics.
+Each env of the batch plays exactly one episode per round: a finished env is reset and its
+further steps are ignored until the round ends, so short episodes are not over-represented in the
+statistics (and vector envs that refuse to step a finished episode are never asked to).
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ import numpy as np
 import torch
 from tensordict import TensorDictBase
 from torchrl.envs import EnvBase
-from torchrl.envs.utils import step_mdp
 
 SAFETY_STEPS = 100_000
 """Upper bound on steps of one round, for an env without a time limit."""
@@ -79,7 +79,7 @@ def _one_round(env, policy, n, keep, render):
     success = None
     frames = [[render(i)] for i in range(keep)]
     for _ in range(SAFETY_STEPS):
-        td = env.step(policy(td))
+        td, td_next = env.step_and_maybe_reset(policy(td))
         nxt = td["next"]
         reward = nxt["reward"].reshape(n).double()
         done = nxt["done"].reshape(n)
@@ -90,12 +90,12 @@ def _one_round(env, policy, n, keep, render):
                 success = torch.zeros(n, dtype=torch.bool)
             success |= nxt["success"].reshape(n) & active & done
         for i in range(keep):
-            if active[i]:
+            if active[i] and not done[i]:  # a finished lander has already been reset
                 frames[i].append(render(i))
         active &= ~done
         if not active.any():
             break
-        td = step_mdp(td)
+        td = td_next
     return ret.numpy(), length.numpy(), None if success is None else success.numpy(), frames
 
 

@@ -6,7 +6,8 @@ its training loop and the policy it leaves behind. Tests are parametrized over b
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import importlib
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -63,9 +64,20 @@ def _lander_env(env_cfg, num_envs: int, seed: int | None) -> EnvBase:
 
 
 def _gym_env(env_cfg, num_envs: int, seed: int | None) -> EnvBase:
-    from torchrl.envs import GymEnv
+    """TorchRL's GymEnv; several copies as a synchronous Gymnasium vector env in this process
+    (GymEnv's own num_envs uses AsyncVectorEnv subprocesses: 4,000 vs 12,500 frames/s for
+    LunarLander-v3 on 2 cores, measured)."""
+    import gymnasium as gym
+    from torchrl.envs import GymEnv, GymWrapper
 
-    env = GymEnv(env_cfg.id, num_envs=num_envs if num_envs > 1 else 0, **env_cfg.kwargs)
+    if num_envs > 1:
+        vector = gym.vector.SyncVectorEnv(
+            [lambda: gym.make(env_cfg.id, **env_cfg.kwargs)] * num_envs,
+            autoreset_mode=gym.vector.AutoresetMode.DISABLED,
+        )
+        env = GymWrapper(vector, categorical_action_encoding=True)
+    else:
+        env = GymEnv(env_cfg.id, categorical_action_encoding=True, **env_cfg.kwargs)
     if seed is not None:
         env.set_seed(seed)
     if env_cfg.max_steps is not None:
@@ -99,15 +111,44 @@ class Algorithm:
     """env.name values it accepts; None: any env."""
 
 
-def _registry() -> dict[str, Algorithm]:
-    from rlpipe import tabular_runs
+class Registry(Mapping):
+    """name -> object, given as "module:attribute" and imported on first use (so the algorithm
+    modules can import this one)."""
 
-    algos = {name: tabular_runs.DP for name in tabular_runs.DP_SOLVERS}
-    algos.update({name: tabular_runs.LEARNER for name in tabular_runs.LEARNERS})
-    return algos
+    def __init__(self, entries: dict[str, str]):
+        self._entries, self._loaded = dict(entries), {}
+
+    def __getitem__(self, name: str):
+        if name not in self._loaded:
+            module, attribute = self._entries[name].split(":")
+            self._loaded[name] = getattr(importlib.import_module(module), attribute)
+        return self._loaded[name]
+
+    def __iter__(self):
+        return iter(self._entries)
+
+    def __len__(self) -> int:
+        return len(self._entries)
 
 
-ALGOS: dict[str, Algorithm] = _registry()
+ALGOS: Registry = Registry(
+    {
+        **{
+            name: "rlpipe.tabular_runs:DP"
+            for name in (
+                "value_iteration",
+                "q_value_iteration",
+                "policy_iteration",
+                "policy_evaluation",
+            )
+        },
+        **{
+            name: "rlpipe.tabular_runs:LEARNER"
+            for name in ("q_learning", "sarsa", "sarsa_lambda", "mc_control", "td0")
+        },
+        "dqn": "rlpipe.dqn:ALGORITHM",
+    }
+)
 
 
 def check_compatible(cfg: RunConfig) -> None:
@@ -123,6 +164,8 @@ def check_compatible(cfg: RunConfig) -> None:
         )
     if cfg.env.name in FINITE_ENVS:
         finite_world(cfg.env)
+    if cfg.env.name == "lander":  # the lander checks its options when it is built
+        make_env(cfg.env, num_envs=1).close()
     if cfg.env.name == "gym":
         import gymnasium as gym
 

@@ -104,12 +104,18 @@ class RunFolder:
         return json.loads(self.summary_path.read_text()) if self.summary_path.exists() else {}
 
     @contextlib.contextmanager
-    def discard_on_error(self) -> Iterator[None]:
-        """Remove the folder if setting the run up fails: bad input leaves nothing behind."""
+    def discard_on_error(self, unless_started: bool = False) -> Iterator[None]:
+        """Remove the folder if the block fails: bad input leaves nothing behind. With
+        ``unless_started``, a run that has already logged metrics or saved a checkpoint is
+        kept (it can be resumed)."""
         try:
             yield
         except BaseException:
-            shutil.rmtree(self.path, ignore_errors=True)
+            started = self.metrics.exists() or (
+                self.checkpoints.is_dir() and any(self.checkpoints.iterdir())
+            )
+            if not (unless_started and started):
+                shutil.rmtree(self.path, ignore_errors=True)
             raise
 
 

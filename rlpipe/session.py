@@ -36,6 +36,7 @@ class Session:
         self._t0 = time.perf_counter()
         self.signal: int | None = None
         self.goal: dict[str, float] = dict(resume["state"].get("goal", {})) if resume else {}
+        self.eval_seconds: float = resume["state"].get("eval_seconds", 0.0) if resume else 0.0
         self.tracker = Tracker(
             run,
             self.cfg.logger,
@@ -64,34 +65,53 @@ class Session:
             raise KeyboardInterrupt
         self.signal = signum
 
+    @contextlib.contextmanager
+    def evaluating(self):
+        """Time spent inside is evaluation: goal/train_seconds leaves it out."""
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.eval_seconds += time.perf_counter() - t0
+
     # ------------------------------------------------------------ reporting
-    def log(self, metrics: dict[str, float], frames: int) -> None:
+    def log(self, metrics: dict[str, float], frames: int) -> bool:
+        """Record metrics at ``frames``; True if they meet a training-return goal."""
         self.tracker.log(metrics, frames)
         self.tracker.progress(frames)
+        if self.cfg.eval.goal_on == "train_last_100":
+            return self._check_goal(metrics, frames, "train/return_last_100")
+        return False
 
     def record_eval(self, summary: dict[str, float], frames: int) -> bool:
-        """Log an evaluation and note when the goal is first met; True if it is met now."""
-        metrics = {**summary, "time/elapsed_s": self.elapsed()}
-        met = self.goal_met(summary)
-        if met and "goal/frames" not in self.goal:
-            self.goal = {"goal/frames": frames, "goal/seconds": self.elapsed()}
-        self.log(metrics, frames)
-        return met
+        """Log an evaluation; True if it meets the evaluation goal."""
+        self.log({**summary, "time/elapsed_s": self.elapsed()}, frames)
+        if self.cfg.eval.goal_on == "eval":
+            return self._check_goal(summary, frames, "eval/mean_return")
+        return False
 
-    def goal_met(self, summary: dict[str, float]) -> bool:
+    def _check_goal(self, metrics: dict[str, float], frames: int, key: str) -> bool:
         ev = self.cfg.eval
-        if ev.goal_return is None and ev.goal_success_rate is None:
+        if (ev.goal_return is None and ev.goal_success_rate is None) or key not in metrics:
             return False
-        ok = ev.goal_return is None or summary["eval/mean_return"] >= ev.goal_return
+        met = ev.goal_return is None or metrics[key] >= ev.goal_return
         if ev.goal_success_rate is not None:
-            rate = summary.get("eval/success_rate")
-            ok = ok and rate is not None and rate >= ev.goal_success_rate
-        return ok
+            rate = metrics.get(key.split("/")[0] + "/success_rate")
+            met = met and rate is not None and rate >= ev.goal_success_rate
+        if met and "goal/frames" not in self.goal:
+            self.goal = {
+                "goal/frames": frames,
+                "goal/seconds": self.elapsed(),
+                "goal/train_seconds": self.elapsed() - self.eval_seconds,
+            }
+            if "train/episodes" in metrics:
+                self.goal["goal/episodes"] = metrics["train/episodes"]
+        return met
 
     def save(self, frames: int, state: dict[str, Any]) -> None:
         """Checkpoint the algorithm's state at ``frames`` (metrics so far are flushed first)."""
         self.tracker.flush()
-        state = {**state, "goal": self.goal}
+        state = {**state, "goal": self.goal, "eval_seconds": self.eval_seconds}
         checkpoint.save(
             self.run.checkpoints,
             self.experiment,
@@ -114,12 +134,17 @@ def train(composed: Composed) -> int:
         payload = checkpoint.load(latest, composed.experiment) if latest else None
     else:
         run, payload = RunFolder.create(composed), None
-    session = None
     with run.discard_on_error() if not resume_dir else contextlib.nullcontext():
         session = Session(composed, run, payload)
     handlers = {s: signal.signal(s, session._on_signal) for s in EXIT_CODES}
     try:
-        result = ALGOS[composed.cfg.algo.name].train(session)
+        # A run that fails before it has logged or saved anything leaves no folder behind.
+        with (
+            run.discard_on_error(unless_started=True)
+            if not resume_dir
+            else (contextlib.nullcontext())
+        ):
+            result = ALGOS[composed.cfg.algo.name].train(session)
     finally:
         for s, h in handlers.items():
             signal.signal(s, h)

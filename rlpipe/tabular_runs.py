@@ -15,9 +15,6 @@ from tensordict import TensorDictBase
 from rlpipe import make, tabular, tabular_learning
 from rlpipe.evaluate import run_episodes
 
-DP_SOLVERS = ("value_iteration", "q_value_iteration", "policy_iteration", "policy_evaluation")
-LEARNERS = tuple(tabular_learning.LEARNERS)
-
 
 class TablePolicy:
     """Acts from a table over states: [S] actions (greedy) or [S, A] probabilities."""

@@ -4,4 +4,3 @@ defaults:
 name: gym
 id: LunarLander-v3
 num_envs: 8
-success_return: 200.0

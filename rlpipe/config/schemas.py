@@ -65,8 +65,6 @@ class GymEnvConfig(Schema):
     """Copies stepped together (a Gymnasium vector env when > 1)."""
     max_steps: int | None = opt(None, optional(ge(1)))
     """Time limit in steps; null: the env's registered limit."""
-    success_return: float | None = None
-    """Episodes with at least this return count as successes (null: no success rate)."""
     kwargs: dict[str, Any] = opt(factory=dict)
     """Keyword arguments passed to gymnasium.make."""
 
@@ -176,6 +174,12 @@ class DQNConfig(Schema):
     """Linear schedule: frames from start to end."""
     epsilon_decay: float = opt(0.995, between(0.0, 1.0, low_open=True))
     """Episode schedule: factor per finished episode."""
+    train_on: str = opt("replay", one_of("replay", "episode_end"))
+    """replay: mini-batches sampled from the replay buffer after every collected batch;
+    episode_end: the paper's scheme, each finished episode's transitions are trained on once,
+    newest first (popped from a stack), in mini-batches of batch_size, then dropped."""
+    compile: bool = False
+    """torch.compile the loss (about 2.5x faster updates on this CPU; ~30 s to compile)."""
 
     def _cross_checks(self, prefix: str) -> None:
         if self.buffer_size < self.batch_size:
@@ -194,6 +198,10 @@ class CollectorConfig(Schema):
 
     total_frames: int = opt(100_000, ge(1))
     """Environment frames to collect in the whole run (the step axis of every metric)."""
+    frames_per_batch: int = opt(128, ge(1))
+    """Frames per collected batch (across all envs of the batch)."""
+    init_random_frames: int = opt(0, ge(0))
+    """Frames collected with uniformly random actions before learning starts."""
 
 
 @dataclass
@@ -206,11 +214,16 @@ class EvalConfig(Schema):
     """Evaluate every this many collected frames."""
     num_envs: int = opt(100, ge(1))
     """Evaluation envs stepped together (each plays whole episodes)."""
+    video_episodes: int = opt(1, ge(0))
+    """Episodes rendered to mp4 in videos/ at the final evaluation (where the env renders)."""
     goal_return: float | None = None
     """The goal: mean return over `episodes` episodes (null: none). summary.json records when the
     goal was first met (frames, seconds)."""
     goal_success_rate: float | None = opt(None, optional(between(0.0, 1.0)))
     """The goal's success rate, where the task defines success (null: none)."""
+    goal_on: str = opt("eval", one_of("eval", "train_last_100"))
+    """What must reach goal_return: the greedy evaluation's mean, or the mean return of the last
+    100 training episodes (the lecture lab's "solved")."""
     stop_at_goal: bool = False
     """End the run when the goal is first met."""
 
@@ -223,6 +236,8 @@ class CheckpointConfig(Schema):
     """Save every this many collected frames (and at the end)."""
     keep: int = opt(3, ge(1))
     """Keep the most recent this many checkpoints."""
+    replay_buffer: bool = False
+    """Also save the replay buffer, so a resumed run continues with the same memory."""
 
 
 @dataclass

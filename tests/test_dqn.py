@@ -1,0 +1,137 @@
+"""The DQN pipeline's parts do what they claim: n-step targets stop at terminal states, the
+paper's episode stacks hand over whole episodes, gradient clipping is applied, soft updates move
+the target by tau, priorities follow the TD error, and DQN learns the Mars rover's Q-table."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import torch
+from tensordict import TensorDict
+from torchrl.data.postprocs import MultiStep
+
+from conftest import cli
+from rlpipe import components, dqn, make
+from rlpipe.config import compose_run
+from rlpipe.dqn_parts import EpisodeStacks
+
+
+def _trajectory(n_envs=2, steps=6, done_at=((1, 2),)):
+    obs = torch.arange(steps).float().expand(n_envs, steps)[..., None].clone()
+    done = torch.zeros(n_envs, steps, 1, dtype=torch.bool)
+    for env, t in done_at:
+        done[env, t] = True
+    nxt = {
+        "observation": obs + 1,
+        "reward": torch.ones(n_envs, steps, 1),
+        "done": done,
+        "terminated": done.clone(),
+        "truncated": torch.zeros_like(done),
+    }
+    return TensorDict(
+        {"observation": obs, "next": TensorDict(nxt, [n_envs, steps])}, [n_envs, steps]
+    )
+
+
+def test_n_step_windows_that_reach_a_terminal_state_do_not_bootstrap():
+    batch = _trajectory()
+    ours = components.NStepReturns(gamma=0.5, n_steps=3)(batch.clone())
+    # env 1 terminates at t = 2: the windows starting at t = 0, 1, 2 all end there
+    assert ours["next", "terminated"][1].squeeze(-1).tolist() == [
+        True,
+        True,
+        True,
+        False,
+        False,
+        False,
+    ]
+    assert ours["next", "reward"][1, 0].item() == pytest.approx(1 + 0.5 + 0.25)
+    assert ours["steps_to_next_obs"][1].squeeze(-1).tolist() == [3, 2, 1, 3, 2, 1]
+    # TorchRL's MultiStep alone leaves the early windows marked as non-terminal
+    theirs = MultiStep(gamma=0.5, n_steps=3)(batch.clone())
+    assert theirs["next", "terminated"][1, 0].item() is False
+
+
+def test_episode_stacks_hand_over_whole_episodes_across_batches():
+    stacks = EpisodeStacks()
+    first = _trajectory(done_at=((1, 2),))
+    done = stacks.push(first)
+    assert [ep["observation"].squeeze(-1).tolist() for ep in done] == [[0, 1, 2]]
+    second = _trajectory(done_at=((0, 1),))
+    (episode,) = stacks.push(second)
+    # env 0's episode began in the first batch (t = 0..5) and ended at t = 1 of the second
+    assert episode["observation"].squeeze(-1).tolist() == [0, 1, 2, 3, 4, 5, 0, 1]
+
+
+@pytest.fixture
+def parts():
+    cfg = compose_run(["experiment=mars_rover_dqn", "algo.batch_size=16"]).cfg
+    env = make.make_env(cfg.env, seed=0)
+    actor = components.q_actor(cfg.algo, env)
+    loss = components.dqn_loss(cfg.algo, actor)
+    data = env.rollout(40, break_when_any_done=False).reshape(-1)
+    return cfg, actor, loss, data
+
+
+def test_gradient_clipping_is_applied(parts):
+    cfg, actor, loss, data = parts
+    optim = components.optimizer(cfg.algo, loss)
+    params = list(loss.value_network_params.values(True, True))
+    out = dqn.update(data[:16], components.loss_value(loss), optim, params, max_grad_norm=1e-3)
+    clipped = torch.linalg.vector_norm(torch.stack([p.grad.norm() for p in params]))
+    assert out["train/grad_norm"] > 1e-3  # the raw norm was larger ...
+    assert clipped <= 1e-3 * (1 + 1e-4)  # ... and the step used the clipped gradient
+
+
+def test_soft_update_moves_the_target_by_tau(parts):
+    cfg, actor, loss, data = parts
+    updater = components.target_updater(cfg.algo, loss)
+    online = [p.detach().clone() for p in loss.value_network_params.values(True, True)]
+    target_before = [
+        p.detach().clone() for p in loss.target_value_network_params.values(True, True)
+    ]
+    with torch.no_grad():
+        for p in loss.value_network_params.values(True, True):
+            p.add_(1.0)
+    updater.step()
+    tau = cfg.algo.tau
+    for before, new_online, after in zip(
+        target_before, online, loss.target_value_network_params.values(True, True)
+    ):
+        expected = (1 - tau) * before + tau * (new_online + 1.0)
+        torch.testing.assert_close(after, expected)
+
+
+def test_prioritized_replay_follows_the_td_error(parts):
+    cfg, actor, loss, data = parts
+    algo = compose_run(
+        ["experiment=mars_rover_dqn", "algo.prioritized=true", "algo.batch_size=16"]
+    ).cfg.algo
+    replay = components.replay_buffer(algo, 1000)
+    replay.extend(data)
+    sample = replay.sample()
+    loss(sample)  # writes td_error
+    replay.update_tensordict_priority(sample)
+    sampler = replay.sampler
+    index = sample["index"]
+    expected = (sample["td_error"].reshape(-1).abs() + sampler._eps) ** algo.alpha
+    got = torch.tensor([sampler._sum_tree[int(i)] for i in index])
+    torch.testing.assert_close(got, expected.float(), rtol=1e-4, atol=1e-6)
+    assert "priority_weight" in sample
+
+
+def test_dqn_learns_the_mars_rover_q_table_within_5_percent(tmp_path):
+    assert (
+        cli(
+            "train",
+            "experiment=mars_rover_dqn",
+            f"run_dir={tmp_path / 'run'}",
+            "logger.wandb.mode=disabled",
+        )
+        == 0
+    )
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["eval/policy_optimal"] == 1.0
+    assert summary["eval/q_relative_error"] <= 0.05
+    assert summary["eval/mean_return"] == pytest.approx(100.0)
