@@ -3,8 +3,9 @@
 :class:`LanderBatch` ties a task (rewards, ends) to :class:`~.physics.LanderPhysics` (MuJoCo) and
 adds what neither owns: one seeded ``np.random.Generator`` per lander, the engines' random
 dispersion, Gymnasium's wind and turbulence, fuel accounting and the time limit. Lander ``i`` of a
-batch seeded ``s`` draws everything from ``default_rng(s + i)``, so it replays exactly like a
-single lander seeded ``s + i``. Stepping is vectorized; only resets loop over the landers reset.
+batch seeded ``s`` draws everything from ``default_rng(s + i)``, in the same order whatever the
+batch size, so it replays exactly like a single lander seeded ``s + i``. Stepping is vectorized
+(a few dozen numpy operations per step whatever N); only resets loop over the landers reset.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .physics import LanderPhysics
-from .task_base import Commands, LanderState, LanderTask
+from .task_base import LEFT, MAIN, NUM_COMMANDS, RATE, RIGHT, LanderState, LanderTask
 from .tasks import LANDER_TASKS
 
 #: Box2D's dispersion: the main impulse's length varies by +-50 % (4 +- 2 px lever of 4 px) and
@@ -28,17 +29,21 @@ WIND_FREQUENCY = 0.01
 WIND_START_RANGE = 9999
 
 
+#: Dispersion factors are drawn per lander in chunks of this many steps (at reset, then as the
+#: episode reaches each chunk): cheap resets, and the same draws whatever the batch size.
+DISPERSION_CHUNK = 64
+
+
 @dataclass
 class StepResult:
-    """One step of N landers: arrays with a leading batch dimension."""
+    """One step of N landers: arrays with a leading batch dimension, never modified afterwards."""
 
     observation: np.ndarray  # (N, obs_dim) float32
     reward: np.ndarray  # (N,) float32, the sum of the components
-    components: dict[str, np.ndarray]  # name -> (N,) float32
+    components: np.ndarray  # (N, C) float32, columns in task.component_names order
     terminated: np.ndarray  # (N,) bool
     truncated: np.ndarray  # (N,) bool
     success: np.ndarray  # (N,) bool
-    fuel_used: np.ndarray  # (N,) float32, seconds of full main-engine burn this episode
 
 
 def make_task(task: str, num_envs: int, continuous: bool, **options: object) -> LanderTask:
@@ -58,21 +63,41 @@ class LanderBatch:
         continuous: bool = False,
         seed: int | None = None,
         num_threads: int | None = None,
+        timestep: float | None = None,
         **options: object,
     ) -> None:
         self.task = make_task(task, num_envs, continuous, **options)
         self.num_envs = n = num_envs
-        self.physics = LanderPhysics(n, self.task.control_dt, self.task.gravity, num_threads)
-        self.physics.configure(**self.task.bind(self.physics.total_mass))
-        self._ctrl = np.zeros((n, self.physics.nu))
-        self._act = self.physics.actuator
-        self._noise = np.zeros((n, self.task.max_steps, 2))
+        physics = LanderPhysics(n, self.task.control_dt, self.task.gravity, num_threads, timestep)
+        physics.configure(**self.task.bind(physics.total_mass))
+        self.physics = physics
+        act = physics.actuator
+        self._wind_column, self._turbulence_column = act["wind"], act["turbulence"]
+        # Commands (main, left, right, rate) -> actuator controls.
+        self._mix = np.zeros((NUM_COMMANDS, physics.nu))
+        self._mix[MAIN, act["main_engine"]] = 1.0
+        # The lateral actuator carries only the dispersion: main throttle x its random factor.
+        self._mix[MAIN, act["main_engine_lateral"]] = float(self.task.engine_dispersion)
+        self._mix[LEFT, act["left_engine"]] = 1.0
+        self._mix[RIGHT, act["right_engine"]] = 1.0
+        self._mix[RATE, act["attitude"]] = 1.0
+        self._ctrl_table = self.task.action_table @ self._mix
+        self._fuel_table = self.task.fuel_rate(self.task.action_table) * self.task.control_dt
+        # Dispersion factor of each actuator: base + noise0 * scale0 + noise1 * scale1.
+        self._factor_base = np.ones(physics.nu)
+        self._factor_base[act["main_engine_lateral"]] = 0.0
+        self._factor_scale = np.zeros((2, physics.nu))
+        self._factor_scale[0, act["main_engine"]] = MAIN_DISPERSION
+        self._factor_scale[1, act["main_engine_lateral"]] = MAIN_LATERAL_DISPERSION
+        self._factor_scale[1, [act["left_engine"], act["right_engine"]]] = SIDE_DISPERSION
+        self._factors = np.ones((n, DISPERSION_CHUNK, physics.nu))
+        self._arange = np.arange(n)
         self._wind_step = np.zeros((n, 2), dtype=np.int64)
         self._legs_down = np.zeros(n, dtype=bool)
         self.steps = np.zeros(n, dtype=np.int64)
         self.fuel_used = np.zeros(n)
         self.observation = np.zeros((n, self.task.observation_dim), dtype=np.float32)
-        self.last_commands = Commands(np.zeros(n), np.zeros(n), np.zeros(n))
+        self.last_commands = np.zeros((n, NUM_COMMANDS))
         self._rngs: list[np.random.Generator] = []
         self.seed(seed)
 
@@ -87,120 +112,97 @@ class LanderBatch:
 
     def reset(self, index: np.ndarray | None = None) -> np.ndarray:
         """Start new episodes for landers ``index`` (all by default); the batch's observations."""
-        index = np.arange(self.num_envs) if index is None else np.asarray(index, dtype=np.int64)
+        index = self._arange if index is None else np.asarray(index, dtype=np.int64)
         if index.size == 0:
             return self.observation
         task, physics = self.task, self.physics
-        for i in index:
+        k = index.size
+        qpos, qvel = np.empty((k, physics.nq)), np.empty((k, physics.nv))
+        heights = np.empty((k, physics.terrain_vertices))
+        noise = np.empty((k, DISPERSION_CHUNK, 2))
+        # Each lander's draws, in a fixed order: start state and terrain, wind, dispersion.
+        for row, i in enumerate(index):
             rng = self._rngs[i]
-            qpos, qvel, heights = task.draw_start(rng)
-            physics.set_terrain(i, heights)
-            physics.set_state(i, qpos, qvel)
+            qpos[row], qvel[row], heights[row] = task.draw_start(rng)
             if task.enable_wind:
                 self._wind_step[i] = rng.integers(-WIND_START_RANGE, WIND_START_RANGE, size=2)
             if task.engine_dispersion:
-                self._noise[i] = rng.uniform(-1.0, 1.0, size=(task.max_steps, 2))
+                noise[row] = rng.uniform(-1.0, 1.0, size=(DISPERSION_CHUNK, 2))
+        if task.engine_dispersion:
+            self._factors[index] = self._factor_base + noise @ self._factor_scale
+        physics.set_state(index, qpos, qvel)
+        physics.set_terrain(index, heights)
         self.steps[index] = 0
         self.fuel_used[index] = 0.0
         self._legs_down[index] = False
-        velocity = physics.qvel[:, :2]
-        state = self._state(velocity, np.zeros(self.num_envs, dtype=bool), legs=None)
+        self.last_commands[index] = 0.0
+        no_contact = np.zeros((k, 2), dtype=bool)
+        state = LanderState(qpos, qvel, qvel[:, :2], no_contact, no_contact[:, 0], physics.feet)
         # A new array: the previous one may still be held by the caller (e.g. as a tensor).
         self.observation = self.observation.copy()
-        self.observation[index] = task.start(index, state.subset(index))
-        for field in (self.last_commands.main, self.last_commands.side, self.last_commands.rate):
-            field[index] = 0.0
+        self.observation[index] = task.start(index, state)
         return self.observation
+
+    def _draw_factors(self, i: int) -> None:
+        """The next chunk of lander ``i``'s dispersion factors."""
+        noise = self._rngs[i].uniform(-1.0, 1.0, size=(DISPERSION_CHUNK, 2))
+        self._factors[i] = self._factor_base + noise @ self._factor_scale
 
     # ------------------------------------------------------------------ stepping
     def step(self, action: np.ndarray) -> StepResult:
         """Advance all landers one control step with ``action`` (validated by the task)."""
-        task, act, ctrl = self.task, self._act, self._ctrl
+        task, physics = self.task, self.physics
+        action = task.check_action(action)
         commands = task.commands(action)
-        main, side = commands.main, commands.side
-        left, right = np.maximum(-side, 0.0), np.maximum(side, 0.0)
-        if task.engine_dispersion:
-            noise = self._noise[
-                np.arange(self.num_envs), np.minimum(self.steps, task.max_steps - 1)
-            ]
-            ctrl[:, act["main_engine"]] = main * (1.0 + MAIN_DISPERSION * noise[:, 0])
-            ctrl[:, act["main_engine_lateral"]] = main * MAIN_LATERAL_DISPERSION * noise[:, 1]
-            side_factor = 1.0 + SIDE_DISPERSION * noise[:, 1]
-            ctrl[:, act["left_engine"]] = left * side_factor
-            ctrl[:, act["right_engine"]] = right * side_factor
+        if task.continuous:
+            ctrl = commands @ self._mix
+            fuel = task.fuel_rate(commands) * task.control_dt
         else:
-            ctrl[:, act["main_engine"]] = main
-            ctrl[:, act["left_engine"]] = left
-            ctrl[:, act["right_engine"]] = right
-        ctrl[:, act["attitude"]] = commands.rate
+            ctrl = self._ctrl_table[action]
+            fuel = self._fuel_table[action]
         if task.enable_wind:
             self._apply_wind(ctrl)
+        if task.engine_dispersion:
+            row = self.steps % DISPERSION_CHUNK
+            if not row.all():
+                for i in np.flatnonzero((row == 0) & (self.steps > 0)):
+                    self._draw_factors(i)
+            ctrl = ctrl * self._factors[self._arange, row]
 
-        velocity = self.physics.qvel[:, :2].copy()
-        contacts = self.physics.step(ctrl)
+        velocity = physics.qvel[:, :2].copy()
+        legs, hull = physics.step(ctrl)
         self.steps += 1
         at_time_limit = self.steps >= task.max_steps
-        state = self._state(velocity, contacts.hull, (contacts.left_leg, contacts.right_leg))
-        self._legs_down = contacts.left_leg | contacts.right_leg
-        observation, outcome = task.step(state, commands, at_time_limit)
+        self._legs_down = legs.any(axis=1)
+        observation, outcome = task.step(self._state(velocity, legs, hull), commands, at_time_limit)
 
-        self.fuel_used += task.fuel_rate(commands) * task.control_dt
+        self.fuel_used += fuel
         terminated = outcome.terminated
         if task.fuel_capacity is not None:
             terminated = terminated | (self.fuel_used >= task.fuel_capacity)
-        truncated = at_time_limit & ~terminated
         self.observation = observation
         self.last_commands = commands
-        reward = np.sum(list(outcome.components.values()), axis=0, dtype=np.float64)
         return StepResult(
             observation=observation,
-            reward=reward.astype(np.float32),
+            reward=outcome.components.sum(axis=1),
             components=outcome.components,
             terminated=terminated,
-            truncated=truncated,
+            truncated=at_time_limit & ~terminated,
             success=outcome.success,
-            fuel_used=self.fuel_used.astype(np.float32),
         )
 
     def _apply_wind(self, ctrl: np.ndarray) -> None:
         """Gymnasium's wind force and turbulence torque, only while no leg touches the ground."""
-        task = self.task
         airborne = ~self._legs_down
-        phase = self._wind_step.astype(np.float64)
-        magnitude = np.tanh(
-            np.sin(2 * WIND_FREQUENCY * phase) + np.sin(np.pi * WIND_FREQUENCY * phase)
-        )
-        ctrl[:, self._act["wind"]] = np.where(airborne, magnitude[:, 0] * task.wind_power, 0.0)
-        torque = magnitude[:, 1] * task.turbulence_power
-        ctrl[:, self._act["turbulence"]] = np.where(airborne, torque, 0.0)
+        phase = self._wind_step * WIND_FREQUENCY
+        magnitude = np.tanh(np.sin(2 * phase) + np.sin(np.pi * phase)) * airborne[:, None]
+        ctrl[:, self._wind_column] = magnitude[:, 0] * self.task.wind_power
+        ctrl[:, self._turbulence_column] = magnitude[:, 1] * self.task.turbulence_power
         self._wind_step += airborne[:, None]
 
-    def _state(
-        self,
-        prev_velocity: np.ndarray,
-        hull: np.ndarray,
-        legs: tuple[np.ndarray, np.ndarray] | None,
-    ) -> LanderState:
+    def _state(self, velocity: np.ndarray, legs: np.ndarray, hull: np.ndarray) -> LanderState:
         physics = self.physics
-        qpos, qvel = physics.qpos, physics.qvel
-        feet_x, feet_bottom = physics.feet()
-        no_contact = np.zeros(self.num_envs, dtype=bool)
-        left, right = legs if legs is not None else (no_contact, no_contact)
-        return LanderState(
-            x=qpos[:, 0],
-            z=qpos[:, 1],
-            angle=qpos[:, 2],
-            vx=qvel[:, 0],
-            vz=qvel[:, 1],
-            omega=qvel[:, 2],
-            prev_vx=prev_velocity[:, 0],
-            prev_vz=prev_velocity[:, 1],
-            left_contact=left,
-            right_contact=right,
-            hull_contact=hull,
-            feet_x=feet_x,
-            feet_bottom=feet_bottom,
-        )
+        return LanderState(physics.qpos, physics.qvel, velocity, legs, hull, physics.feet)
 
     def close(self) -> None:
         self.physics.close()

@@ -14,11 +14,11 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
-from .core import LanderBatch, StepResult
+from .core import LanderBatch
 from .render import LanderRenderer, make_renderer
 
 #: Extra per-lander entries of every step (besides observation, reward and the done flags).
-INFO_NAMES = ("success", "fuel_used", "reward_components")
+INFO_NAMES = ("success", "reward_components")
 
 
 class LanderEnv(EnvBase):
@@ -60,7 +60,7 @@ class LanderEnv(EnvBase):
     (``max_steps``, outside the physics) and ``"done"``, bool [N, 1]. ``"success"`` bool [N, 1] is
     True on the step that ends a successful episode (land: at rest between the flags; direct
     landing: the paper's soft touchdown; stable control: upright and slow at the time limit).
-    ``"fuel_used"`` float32 [N, 1]: seconds of full main-engine burn so far this episode.
+    :attr:`fuel_used` (numpy, [N]): seconds of full main-engine burn so far in each episode.
 
     ## Arguments
     ``num_envs`` (1), ``task`` ("land"), ``continuous`` (False), ``seed`` (None: random),
@@ -98,7 +98,6 @@ class LanderEnv(EnvBase):
                 shape=(n, spec_task.observation_dim), dtype=torch.float32, device=self.device
             ),
             success=flag.clone(),
-            fuel_used=scalar.clone(),
             reward_components=Composite(
                 {name: scalar.clone() for name in spec_task.component_names}, shape=(n,)
             ),
@@ -116,6 +115,8 @@ class LanderEnv(EnvBase):
         self.done_spec = Composite(
             done=flag.clone(), terminated=flag.clone(), truncated=flag.clone(), shape=(n,)
         )
+        self._cpu = torch.device("cpu")
+        self._on_cpu = self.device == self._cpu
         self._false = torch.zeros((n, 1), dtype=torch.bool)
         self._zero = torch.zeros((n, 1), dtype=torch.float32)
 
@@ -130,48 +131,57 @@ class LanderEnv(EnvBase):
             if mask is not None:
                 index = mask.reshape(-1).nonzero().reshape(-1).cpu().numpy()
         observation = self.batch.reset(index)
-        n = self.batch.num_envs
+        size = self.batch_size
         components = {name: self._zero.clone() for name in self.component_names}
-        out = TensorDict(
+        out = TensorDict._new_unsafe(
             {
                 "observation": torch.from_numpy(observation),
                 "done": self._false.clone(),
                 "terminated": self._false.clone(),
                 "truncated": self._false.clone(),
                 "success": self._false.clone(),
-                "fuel_used": torch.from_numpy(self.batch.fuel_used.astype(np.float32)[:, None]),
-                "reward_components": TensorDict(components, batch_size=[n]),
+                "reward_components": TensorDict._new_unsafe(
+                    components, batch_size=size, device=self._cpu
+                ),
             },
-            batch_size=[n],
+            batch_size=size,
+            device=self._cpu,
         )
-        return out.to(self.device) if self.device != torch.device("cpu") else out
+        return out if self._on_cpu else out.to(self.device)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict.get("action")
         result = self.batch.step(action.detach().cpu().numpy())
-        out = self._pack(result)
-        return out.to(self.device) if self.device != torch.device("cpu") else out
-
-    def _pack(self, result: StepResult) -> TensorDict:
-        n = self.batch.num_envs
-        terminated = torch.from_numpy(result.terminated[:, None])
-        truncated = torch.from_numpy(result.truncated[:, None])
-        components = {
-            name: torch.from_numpy(value[:, None]) for name, value in result.components.items()
-        }
-        return TensorDict(
+        # TensorDict._new_unsafe skips validation (TorchRL's own wrappers do the same): every
+        # entry below is built here with the right shape. Tensors share the numpy buffers, which
+        # the simulator never writes again.
+        size = self.batch_size
+        terminated = torch.from_numpy(result.terminated).unsqueeze(-1)
+        truncated = torch.from_numpy(result.truncated).unsqueeze(-1)
+        components = torch.from_numpy(result.components)
+        out = TensorDict._new_unsafe(
             {
                 "observation": torch.from_numpy(result.observation),
-                "reward": torch.from_numpy(result.reward[:, None]),
+                "reward": torch.from_numpy(result.reward).unsqueeze(-1),
                 "done": terminated | truncated,
                 "terminated": terminated,
                 "truncated": truncated,
-                "success": torch.from_numpy(result.success[:, None]),
-                "fuel_used": torch.from_numpy(result.fuel_used[:, None]),
-                "reward_components": TensorDict(components, batch_size=[n]),
+                "success": torch.from_numpy(result.success).unsqueeze(-1),
+                "reward_components": TensorDict._new_unsafe(
+                    {name: components[:, k : k + 1] for k, name in enumerate(self.component_names)},
+                    batch_size=size,
+                    device=self._cpu,
+                ),
             },
-            batch_size=[n],
+            batch_size=size,
+            device=self._cpu,
         )
+        return out if self._on_cpu else out.to(self.device)
+
+    @property
+    def fuel_used(self) -> np.ndarray:
+        """Seconds of full main-engine burn so far in each lander's episode (N,)."""
+        return self.batch.fuel_used.copy()
 
     # ------------------------------------------------------------------ extras
     def render(self, index: int = 0) -> np.ndarray:

@@ -89,10 +89,11 @@ class LanderGymEnv(gym.Env):
         if not self._continuous and array.size == 1:
             array = array.reshape(())
         result = self.batch.step(array[None])
+        names = self.batch.task.component_names
         info = {
-            "reward_components": {k: float(v[0]) for k, v in result.components.items()},
+            "reward_components": dict(zip(names, result.components[0].tolist())),
             "success": bool(result.success[0]),
-            "fuel_used": float(result.fuel_used[0]),
+            "fuel_used": float(self.batch.fuel_used[0]),
         }
         return (
             result.observation[0].copy(),

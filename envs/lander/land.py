@@ -8,7 +8,7 @@ import numpy as np
 
 from . import options as opt
 from . import terrain
-from .task_base import Commands, LanderState, LanderTask, Outcome
+from .task_base import LEFT, MAIN, NUM_COMMANDS, RIGHT, LanderState, LanderTask, Outcome
 
 #: Control steps per second (Gymnasium's FPS).
 FPS = 50
@@ -48,6 +48,13 @@ GRAVITY_LIMIT = -12.0
 #: engine fires for |a1| > 0.5 at 50..100 %.
 MIN_THROTTLE = 0.5
 SIDE_DEAD_ZONE = 0.5
+#: Observation entries 0-5 are (q - OFFSET) * SCALE of these state quantities (Gymnasium's).
+OBS_OFFSET = np.array([0.0, LEG_DOWN, 0.0, 0.0, 0.0, 0.0])
+OBS_SCALE = np.array(
+    [1 / X_SCALE, 1 / Y_SCALE, X_SCALE / FPS, Y_SCALE / FPS, 1.0, ANGULAR_VELOCITY_SCALE]
+)
+#: Columns of the reward components.
+SHAPING, MAIN_COST, SIDE_COST, CRASH, OUT_OF_SCENE, REST = range(6)
 
 
 class LandTask(LanderTask):
@@ -88,12 +95,16 @@ class LandTask(LanderTask):
 
     name = "land"
     control_dt = 1.0 / FPS
-    num_actions = 4
     observation_dim = 8
     uneven_terrain = True
     engine_dispersion = True
     component_names = ("shaping", "main_engine", "side_engine", "crash", "out_of_scene", "rest")
     observation_names = ("x", "y", "vx", "vy", "angle", "angular_velocity", "left_leg", "right_leg")
+    action_names = ("nothing", "left_engine", "main_engine", "right_engine")
+    #: Discrete action -> commands (main, left, right, turn rate).
+    action_table = np.array(
+        [[0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
+    )
     defaults = {
         "max_steps": 1000,
         "gravity": -10.0,
@@ -102,9 +113,6 @@ class LandTask(LanderTask):
         "turbulence_power": 1.5,
         "fuel_capacity": None,
     }
-    #: Discrete action -> main throttle, side throttle.
-    MAIN_TABLE = np.array([0.0, 0.0, 1.0, 0.0])
-    SIDE_TABLE = np.array([0.0, -1.0, 0.0, 1.0])
 
     def _check_gravity(self, value: Any) -> float:
         return opt.check_real("gravity", value, GRAVITY_LIMIT, 0.0, open_low=True, open_high=True)
@@ -114,17 +122,17 @@ class LandTask(LanderTask):
         self._rest_steps = np.zeros(self.num_envs, dtype=np.int64)
         self.total_mass = 0.0
 
-    def _discrete_commands(self, action: np.ndarray) -> Commands:
-        zero = np.zeros(self.num_envs)
-        return Commands(main=self.MAIN_TABLE[action], side=self.SIDE_TABLE[action], rate=zero)
-
-    def _continuous_commands(self, action: np.ndarray) -> Commands:
-        main_on = action[:, 0] > 0.0
-        main = np.where(main_on, (np.clip(action[:, 0], 0.0, 1.0) + 1.0) * MIN_THROTTLE, 0.0)
-        lateral = np.abs(action[:, 1])
-        side_power = np.where(lateral > SIDE_DEAD_ZONE, np.clip(lateral, MIN_THROTTLE, 1.0), 0.0)
-        side = np.sign(action[:, 1]) * side_power
-        return Commands(main=main, side=side, rate=np.zeros(self.num_envs))
+    def _continuous_commands(self, action: np.ndarray) -> np.ndarray:
+        commands = np.zeros((self.num_envs, NUM_COMMANDS))
+        main = action[:, 0]
+        commands[:, MAIN] = np.where(
+            main > 0.0, (np.clip(main, 0.0, 1.0) + 1.0) * MIN_THROTTLE, 0.0
+        )
+        lateral = action[:, 1]
+        power = np.where(np.abs(lateral) > SIDE_DEAD_ZONE, np.clip(np.abs(lateral), 0.5, 1.0), 0.0)
+        commands[:, LEFT] = np.where(lateral < 0.0, power, 0.0)
+        commands[:, RIGHT] = np.where(lateral > 0.0, power, 0.0)
+        return commands
 
     def bind(self, total_mass: float) -> dict[str, float]:
         self.total_mass = total_mass
@@ -140,72 +148,64 @@ class LandTask(LanderTask):
         return qpos, qvel, heights
 
     @staticmethod
-    def observe(state: LanderState) -> np.ndarray:
-        """Gymnasium's 8 observation entries."""
-        obs = np.empty((state.x.shape[0], 8), dtype=np.float32)
-        obs[:, 0] = state.x / X_SCALE
-        obs[:, 1] = (state.z - LEG_DOWN) / Y_SCALE
-        obs[:, 2] = state.vx * (X_SCALE / FPS)
-        obs[:, 3] = state.vz * (Y_SCALE / FPS)
-        obs[:, 4] = state.angle
-        obs[:, 5] = state.omega * ANGULAR_VELOCITY_SCALE
-        obs[:, 6] = state.left_contact
-        obs[:, 7] = state.right_contact
-        return obs
+    def observe(state: LanderState) -> tuple[np.ndarray, np.ndarray]:
+        """Gymnasium's 8 observation entries (float32) and the same in float64."""
+        qpos, qvel = state.qpos, state.qvel
+        q = np.concatenate(
+            [qpos[:, :2], qvel[:, :2], qpos[:, 2:3], qvel[:, 2:3], state.legs], axis=1
+        )
+        q[:, :6] -= OBS_OFFSET
+        q[:, :6] *= OBS_SCALE
+        return q.astype(np.float32), q
 
     @staticmethod
     def shaping(obs: np.ndarray) -> np.ndarray:
-        """Gymnasium's shaping potential of observations (float64)."""
-        o = obs.astype(np.float64)
-        return (
-            -SHAPING_WEIGHT * np.hypot(o[:, 0], o[:, 1])
-            - SHAPING_WEIGHT * np.hypot(o[:, 2], o[:, 3])
-            - SHAPING_WEIGHT * np.abs(o[:, 4])
-            + LEG_CONTACT_REWARD * (o[:, 6] + o[:, 7])
+        """Gymnasium's shaping potential of (float64) observations."""
+        lengths = np.hypot(obs[:, 0], obs[:, 1]) + np.hypot(obs[:, 2], obs[:, 3])
+        return LEG_CONTACT_REWARD * (obs[:, 6] + obs[:, 7]) - SHAPING_WEIGHT * (
+            lengths + np.abs(obs[:, 4])
         )
 
     def start(self, index: np.ndarray, state: LanderState) -> np.ndarray:
-        obs = self.observe(state)
-        self._prev_shaping[index] = self.shaping(obs)
+        obs, obs64 = self.observe(state)
+        self._prev_shaping[index] = self.shaping(obs64)
         self._rest_steps[index] = 0
         return obs
 
     def step(
-        self, state: LanderState, commands: Commands, at_time_limit: np.ndarray
+        self, state: LanderState, commands: np.ndarray, at_time_limit: np.ndarray
     ) -> tuple[np.ndarray, Outcome]:
-        obs = self.observe(state)
-        shaping = self.shaping(obs)
-        shaping_reward = shaping - self._prev_shaping
+        obs, o = self.observe(state)
+        shaping = self.shaping(o)
+        components = np.zeros((self.num_envs, len(self.component_names)), dtype=np.float32)
+        components[:, SHAPING] = shaping - self._prev_shaping
+        components[:, MAIN_COST] = -MAIN_ENGINE_COST * commands[:, MAIN]
+        components[:, SIDE_COST] = -SIDE_ENGINE_COST * (commands[:, LEFT] + commands[:, RIGHT])
         self._prev_shaping = shaping
 
-        crashed = state.hull_contact
-        left_scene = (np.abs(obs[:, 0]) >= SCENE_SIDE) | (obs[:, 1] >= SCENE_TOP)
+        vx, vz, omega = state.qvel[:, 0], state.qvel[:, 1], state.qvel[:, 2]
         still = (
-            state.left_contact
-            & state.right_contact
-            & (np.hypot(state.vx, state.vz) < REST_SPEED)
-            & (np.abs(state.omega) < REST_ANGULAR_SPEED)
-            & (commands.main == 0.0)
-            & (commands.side == 0.0)
+            state.legs.all(axis=1)
+            & (vx * vx + vz * vz < REST_SPEED**2)
+            & (np.abs(omega) < REST_ANGULAR_SPEED)
+            & ~commands[:, : RIGHT + 1].any(axis=1)
         )
         self._rest_steps = np.where(still, self._rest_steps + 1, 0)
-        failed = crashed | left_scene
+        crashed = state.hull
+        failed = crashed | (np.abs(o[:, 0]) >= SCENE_SIDE) | (o[:, 1] >= SCENE_TOP)
         rest = (self._rest_steps >= REST_STEPS) & ~failed
         terminal = failed | rest
-        on_pad = (np.abs(state.feet_x) <= PAD_HALF_WIDTH).all(axis=1)
-
-        def unless_terminal(value: np.ndarray) -> np.ndarray:
-            return np.where(terminal, 0.0, value).astype(np.float32)
-
-        components = {
-            "shaping": unless_terminal(shaping_reward),
-            "main_engine": unless_terminal(-MAIN_ENGINE_COST * commands.main),
-            "side_engine": unless_terminal(-SIDE_ENGINE_COST * np.abs(commands.side)),
-            "crash": np.where(crashed, CRASH_REWARD, 0.0).astype(np.float32),
-            "out_of_scene": np.where(left_scene & ~crashed, CRASH_REWARD, 0.0).astype(np.float32),
-            "rest": np.where(rest, REST_REWARD, 0.0).astype(np.float32),
-        }
-        return obs, Outcome(components=components, terminated=terminal, success=rest & on_pad)
+        success = rest
+        if terminal.any():
+            # A terminal reward replaces the step's other components, as in Gymnasium.
+            components[terminal, :CRASH] = 0.0
+            components[crashed, CRASH] = CRASH_REWARD
+            components[failed & ~crashed, OUT_OF_SCENE] = CRASH_REWARD
+            components[rest, REST] = REST_REWARD
+            if rest.any():
+                feet_x, _ = state.feet()
+                success = rest & (np.abs(feet_x) <= PAD_HALF_WIDTH).all(axis=1)
+        return obs, Outcome(components=components, terminated=terminal, success=success)
 
     def observation_bounds(self) -> np.ndarray:
         return OBSERVATION_BOUND

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import options as opt
 from . import terrain
-from .task_base import SIDE_FUEL_RATIO, Commands, LanderState, LanderTask, Outcome
+from .task_base import MAIN, NUM_COMMANDS, RATE, SIDE_FUEL_RATIO, LanderState, LanderTask, Outcome
 
 SCENE_PX = 500.0
 UNITS_PER_PX = terrain.SCENE_WIDTH / SCENE_PX
@@ -61,6 +61,10 @@ STABLE_START_X = (225.0, 275.0)
 STABLE_START_Y = (225.0, 275.0)
 START_SPEED = 20.0  # |vx|, |vy| up to this (direct landing); half of it for stable control
 START_TILT = np.deg2rad(5.0)
+#: Bounds of the observation entries (for Gymnasium's Box): 1000 px/s, 10^4 px/s^2 (touchdown
+#: jolts), 100 times the turn-rate limit (tumbling after a contact), the unit heading vector, and
+#: twice the scene for positions (a terminal step can end a little outside it).
+OBSERVATION_BOUND = np.array([10, 10, 100, 100, 100, 1, 1, 2, 2, 2, 2], dtype=np.float32)
 PAPER_OBSERVATIONS = (
     "vx",
     "vy",
@@ -80,14 +84,19 @@ class PaperTask(LanderTask):
     """Shared by the paper's tasks: actions, scene mapping, observation, delta rewards."""
 
     control_dt = 1.0 / PAPER_FPS
-    num_actions = 6
     observation_dim = len(PAPER_OBSERVATIONS)
     observation_names = PAPER_OBSERVATIONS
     uneven_terrain = False
     engine_dispersion = False
-    #: neutral, accelerate, left, right, left+accelerate, right+accelerate
-    MAIN_TABLE = np.array([0.0, 1.0, 0.0, 0.0, 1.0, 1.0])
-    TURN_TABLE = np.array([0.0, 0.0, 1.0, -1.0, 1.0, -1.0])
+    action_names = ("neutral", "accelerate", "left", "right", "left_accelerate", "right_accelerate")
+    #: Discrete action -> commands (main, left engine, right engine, turn rate): left turns
+    #: counter-clockwise at the rate limit, right clockwise; the side engines stay off.
+    action_table = np.array(
+        [
+            [main, 0.0, 0.0, turn * ROTATION_RATE_LIMIT]
+            for main, turn in ((0, 0), (1, 0), (0, 1), (0, -1), (1, 1), (1, -1))
+        ]
+    )
     start_x: tuple[float, float]
     start_y: tuple[float, float]
     start_speed: float
@@ -109,19 +118,16 @@ class PaperTask(LanderTask):
         values["gravity"] = self.gravity_px
         return values
 
-    def _discrete_commands(self, action: np.ndarray) -> Commands:
-        zero = np.zeros(self.num_envs)
-        rate = self.TURN_TABLE[action] * ROTATION_RATE_LIMIT
-        return Commands(main=self.MAIN_TABLE[action], side=zero, rate=rate)
-
-    def _continuous_commands(self, action: np.ndarray) -> Commands:
+    def _continuous_commands(self, action: np.ndarray) -> np.ndarray:
         # a0 > 0: throttle a0 (0..100 px/s^2); a1 > 0 turns right (clockwise) like land's a1.
-        main = np.clip(action[:, 0], 0.0, 1.0)
-        rate = -action[:, 1] * ROTATION_RATE_LIMIT
-        return Commands(main=main, side=np.zeros(self.num_envs), rate=rate)
+        commands = np.zeros((self.num_envs, NUM_COMMANDS))
+        commands[:, MAIN] = np.clip(action[:, 0], 0.0, 1.0)
+        commands[:, RATE] = -action[:, 1] * ROTATION_RATE_LIMIT
+        return commands
 
-    def fuel_rate(self, commands: Commands) -> np.ndarray:
-        return commands.main + SIDE_FUEL_RATIO * np.abs(commands.rate) / ROTATION_RATE_LIMIT
+    def fuel_rate(self, commands: np.ndarray) -> np.ndarray:
+        turning = np.abs(commands[:, RATE]) / ROTATION_RATE_LIMIT
+        return commands[:, MAIN] + SIDE_FUEL_RATIO * turning
 
     def bind(self, total_mass: float) -> dict[str, float]:
         self.total_mass = total_mass
@@ -145,12 +151,13 @@ class PaperTask(LanderTask):
     @staticmethod
     def scene_position(state: LanderState) -> tuple[np.ndarray, np.ndarray]:
         """The hull's (x, y) in the paper's px: x from the left edge, y above the ground."""
-        return (state.x + terrain.SCENE_WIDTH / 2) / UNITS_PER_PX, state.z / UNITS_PER_PX
+        x_px = (state.qpos[:, 0] + terrain.SCENE_WIDTH / 2) / UNITS_PER_PX
+        return x_px, state.qpos[:, 1] / UNITS_PER_PX
 
     @staticmethod
     def heading(state: LanderState) -> tuple[np.ndarray, np.ndarray]:
         """(cos theta, sin theta) of the heading theta = 90 deg + tilt, from the horizontal."""
-        return -np.sin(state.angle), np.cos(state.angle)
+        return -np.sin(state.qpos[:, 2]), np.cos(state.qpos[:, 2])
 
     @staticmethod
     def heading_ok(cos_heading: np.ndarray, sin_heading: np.ndarray) -> np.ndarray:
@@ -160,17 +167,16 @@ class PaperTask(LanderTask):
         """The paper's inputs, normalized (see the module docstring and PAPER_OBSERVATIONS)."""
         x_px, y_px = self.scene_position(state)
         cos_h, sin_h = self.heading(state)
-        obs = np.empty((state.x.shape[0], self.observation_dim), dtype=np.float32)
-        obs[:, 0] = state.vx / UNITS_PER_PX / SPEED_SCALE
-        obs[:, 1] = state.vz / UNITS_PER_PX / SPEED_SCALE
+        obs = np.empty((state.qpos.shape[0], self.observation_dim), dtype=np.float32)
+        velocity = state.qvel[:, :2]
+        obs[:, 0:2] = velocity / (UNITS_PER_PX * SPEED_SCALE)
         if free_fall:  # a new episode: no thrust yet, the lander accelerates at gravity
             obs[:, 2] = 0.0
             obs[:, 3] = self.gravity_px / ACCELERATION_SCALE
         else:  # mean acceleration over the last step
             scale = 1.0 / (self.control_dt * UNITS_PER_PX * ACCELERATION_SCALE)
-            obs[:, 2] = (state.vx - state.prev_vx) * scale
-            obs[:, 3] = (state.vz - state.prev_vz) * scale
-        obs[:, 4] = state.omega / ROTATION_RATE_LIMIT
+            obs[:, 2:4] = (velocity - state.prev_velocity) * scale
+        obs[:, 4] = state.qvel[:, 2] / ROTATION_RATE_LIMIT
         obs[:, 5] = cos_h
         obs[:, 6] = sin_h
         obs[:, 7] = x_px / SCENE_PX
@@ -187,18 +193,14 @@ class PaperTask(LanderTask):
         self._previous[index] = self.paper_reward(state)
         return self.observe(state, free_fall=True)
 
-    def _components(self, state: LanderState) -> dict[str, np.ndarray]:
+    def _components(self, state: LanderState) -> np.ndarray:
         reward = self.paper_reward(state)
         value = reward - self._previous if self.delta_reward else reward
         self._previous = reward
-        return {name: value[:, k].astype(np.float32) for k, name in enumerate(self.component_names)}
+        return value.astype(np.float32)
 
     def observation_bounds(self) -> np.ndarray:
-        # Speeds and accelerations are unbounded in principle; the rest lie in [-1, 1] or [0, 1]
-        # while the lander is in the scene.
-        bound = np.ones(self.observation_dim, dtype=np.float32)
-        bound[:5] = np.inf
-        return bound
+        return OBSERVATION_BOUND
 
 
 def _log_inverse(value: np.ndarray, floor: float) -> np.ndarray:
@@ -260,25 +262,23 @@ class DirectLandingTask(PaperTask):
         _, sin_h = self.heading(state)
         return np.stack(
             [
-                DISTANCE_WEIGHT * _log_inverse(state.feet_bottom / UNITS_PER_PX, MIN_DISTANCE_PX),
+                DISTANCE_WEIGHT * _log_inverse(state.feet()[1] / UNITS_PER_PX, MIN_DISTANCE_PX),
                 HEADING_WEIGHT * sin_h,
-                _log_inverse(state.vz / UNITS_PER_PX, MIN_SPEED_PX),
+                _log_inverse(state.qvel[:, 1] / UNITS_PER_PX, MIN_SPEED_PX),
             ],
             axis=1,
         )
 
     def step(
-        self, state: LanderState, commands: Commands, at_time_limit: np.ndarray
+        self, state: LanderState, commands: np.ndarray, at_time_limit: np.ndarray
     ) -> tuple[np.ndarray, Outcome]:
         obs = self.observe(state)
         x_px, y_px = self.scene_position(state)
-        touchdown = state.left_contact | state.right_contact | state.hull_contact
+        touchdown = state.legs.any(axis=1) | state.hull
         left_scene = (x_px < 0.0) | (x_px > SCENE_PX) | (y_px > SCENE_PX)
         cos_h, sin_h = self.heading(state)
-        soft = (np.abs(state.prev_vx) <= SUCCESS_SPEED_PX * UNITS_PER_PX) & (
-            np.abs(state.prev_vz) <= SUCCESS_SPEED_PX * UNITS_PER_PX
-        )
-        success = touchdown & ~state.hull_contact & soft & self.heading_ok(cos_h, sin_h)
+        soft = (np.abs(state.prev_velocity) <= SUCCESS_SPEED_PX * UNITS_PER_PX).all(axis=1)
+        success = touchdown & ~state.hull & soft & self.heading_ok(cos_h, sin_h)
         outcome = Outcome(self._components(state), touchdown | left_scene, success)
         return obs, outcome
 
@@ -325,22 +325,20 @@ class StableControlTask(PaperTask):
             [
                 -(farthest / BOUNDARY_DIVISOR - BOUNDARY_OFFSET),
                 HEADING_WEIGHT * sin_h,
-                _log_inverse(state.vz / UNITS_PER_PX, MIN_SPEED_PX),
+                _log_inverse(state.qvel[:, 1] / UNITS_PER_PX, MIN_SPEED_PX),
             ],
             axis=1,
         )
 
     def step(
-        self, state: LanderState, commands: Commands, at_time_limit: np.ndarray
+        self, state: LanderState, commands: np.ndarray, at_time_limit: np.ndarray
     ) -> tuple[np.ndarray, Outcome]:
         obs = self.observe(state)
         x_px, y_px = self.scene_position(state)
         inside = (x_px > 0.0) & (x_px < SCENE_PX) & (y_px > 0.0) & (y_px < SCENE_PX)
-        grounded = state.left_contact | state.right_contact | state.hull_contact
+        grounded = state.legs.any(axis=1) | state.hull
         terminated = ~inside | grounded
         cos_h, sin_h = self.heading(state)
-        slow = (np.abs(state.vx) <= SUCCESS_SPEED_PX * UNITS_PER_PX) & (
-            np.abs(state.vz) <= SUCCESS_SPEED_PX * UNITS_PER_PX
-        )
+        slow = (np.abs(state.qvel[:, :2]) <= SUCCESS_SPEED_PX * UNITS_PER_PX).all(axis=1)
         success = at_time_limit & ~terminated & slow & self.heading_ok(cos_h, sin_h)
         return obs, Outcome(self._components(state), terminated, success)

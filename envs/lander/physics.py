@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import copy
 import os
-from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
@@ -45,15 +44,6 @@ JOINTS = ("x", "z", "angle", "left_leg", "right_leg")
 SENSORS = ("hull_touch", "left_leg_touch", "right_leg_touch")
 
 
-@dataclass(frozen=True)
-class Contacts:
-    """Ground contacts of one control step, each (N,) bool."""
-
-    hull: np.ndarray  # the hull touched the ground during any physics step
-    left_leg: np.ndarray  # the left leg touches the ground at the end of the step
-    right_leg: np.ndarray
-
-
 def default_num_threads(num_envs: int) -> int:
     """Threads for ``num_envs`` landers: one per core, none (calling thread) for small batches."""
     cores = os.cpu_count() or 1
@@ -70,6 +60,8 @@ class LanderPhysics:
         gravity: vertical gravity in model units (negative is down).
         num_threads: rollout threads; ``None`` picks :func:`default_num_threads`, 0 steps on the
             calling thread.
+        timestep: physics timestep in seconds; ``None`` keeps lander.xml's (0.01). Only for
+            measuring the timestep's effect (bench/bench_lander_env.py).
     """
 
     def __init__(
@@ -78,8 +70,11 @@ class LanderPhysics:
         control_dt: float,
         gravity: float,
         num_threads: int | None = None,
+        timestep: float | None = None,
     ) -> None:
         base = mujoco.MjModel.from_xml_path(str(MODEL_PATH))
+        if timestep is not None:
+            base.opt.timestep = timestep
         frame_skip = round(control_dt / base.opt.timestep)
         if frame_skip < 1 or abs(frame_skip * base.opt.timestep - control_dt) > 1e-9:
             raise ValueError(
@@ -96,10 +91,22 @@ class LanderPhysics:
         self._init_feet(base)
         self.terrain_geoms = np.array([base.geom(f"terrain_{k}").id for k in range(8)])
         self.fill_geoms = np.array([base.geom(f"terrain_fill_{k}").id for k in range(8)])
+        self.terrain_vertices = terrain.TERRAIN_VERTICES
+        #: (N, 11) vertex heights of each lander's current ground.
+        self.terrain_heights = np.zeros((num_envs, terrain.TERRAIN_VERTICES))
         # Compiled flat, these geoms were flagged as sharing their body's orientation, which makes
         # MuJoCo ignore geom_quat; they are rotated per lander, so clear the flag.
         moving = np.concatenate([self.terrain_geoms, self.fill_geoms])
         base.geom_sameframe[moving] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
+        # Bounding volumes are compiled from the sizes; make them hold any terrain box once and
+        # for all, so that resets only write positions, orientations and sizes.
+        loose = (
+            terrain.MAX_SEGMENT_HALF_LENGTH,
+            terrain.GROUND_HALF_DEPTH,
+            terrain.SEGMENT_HALF_THICKNESS,
+        )
+        base.geom_aabb[self.terrain_geoms, 3:] = loose
+        base.geom_rbound[self.terrain_geoms] = np.linalg.norm(loose)
         self.models: list[mujoco.MjModel] = []
 
         threads = default_num_threads(num_envs) if num_threads is None else num_threads
@@ -168,9 +175,8 @@ class LanderPhysics:
         self._leg_sign = np.array(signs)
         self.foot_radius = float(model.geom("left_leg").size[0])
 
-    def feet(self) -> tuple[np.ndarray, np.ndarray]:
-        """World x of both feet (N, 2) and the height of their lowest point (N,)."""
-        q = self.qpos
+    def feet(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World x of both feet (N, 2) and the height of their lowest point (N,) at qpos ``q``."""
         leg = q[:, 3:5] * self._leg_sign  # (N, 2) counter-clockwise leg angles
         cos_leg, sin_leg = np.cos(leg), np.sin(leg)
         fx, fz = self._foot[:, 0], self._foot[:, 1]
@@ -193,31 +199,29 @@ class LanderPhysics:
         """(N, nv) current velocities (a view)."""
         return self.state[:, self._qvel]
 
-    def set_state(self, index: int, qpos: np.ndarray, qvel: np.ndarray) -> None:
-        """Place lander ``index`` at ``qpos`` with velocity ``qvel`` (time restarts at 0)."""
+    def set_state(self, index: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Place landers ``index`` at ``qpos`` (k, nq) with velocities ``qvel`` (k, nv); their
+        time restarts at 0."""
         self.state[index] = 0.0
         self.state[index, self._qpos] = qpos
         self.state[index, self._qvel] = qvel
 
-    def set_terrain(self, index: int, heights: np.ndarray) -> None:
-        """Give lander ``index`` the ground with vertex ``heights`` (see :mod:`.terrain`)."""
-        model = self.models[index]
-        pos, quat, size, fill = terrain.segment_boxes(heights)
+    def set_terrain(self, index: np.ndarray, heights: np.ndarray) -> None:
+        """Give landers ``index`` the grounds of vertex ``heights`` (k, 11), see :mod:`.terrain`."""
+        self.terrain_heights[index] = heights
+        pos, quat, size = terrain.segment_boxes(heights)
         geoms = self.terrain_geoms
-        model.geom_pos[geoms] = pos
-        model.geom_quat[geoms] = quat
-        model.geom_size[geoms] = size
-        # Bounding sphere and local bounding box are compiled from the size: keep them in step.
-        model.geom_rbound[geoms] = np.linalg.norm(size, axis=1)
-        model.geom_aabb[geoms, 3:] = size
-        fills = self.fill_geoms
-        model.geom_pos[fills, 2] = fill[:, 0]
-        model.geom_size[fills, 2] = np.maximum(fill[:, 1], terrain.MIN_FILL_HALF_HEIGHT)
-        model.geom_aabb[fills, 3:] = model.geom_size[fills]
+        for k, i in enumerate(index):
+            model = self.models[i]
+            model.geom_pos[geoms] = pos[k]
+            model.geom_quat[geoms] = quat[k]
+            model.geom_size[geoms] = size[k]
 
     # ------------------------------------------------------------------ stepping
-    def step(self, ctrl: np.ndarray) -> Contacts:
-        """Advance every lander one control step with actuator controls ``ctrl`` (N, nu)."""
+    def step(self, ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Advance every lander one control step with actuator controls ``ctrl`` (N, nu), held
+        over the ``frame_skip`` physics steps. Returns the ground contacts: legs (N, 2) bool at
+        the end of the step (left, right) and hull (N,) bool, touched during any physics step."""
         self._control[:] = ctrl[:, None, :]
         self._pool.rollout(
             self.models,
@@ -232,11 +236,8 @@ class LanderPhysics:
         )
         np.copyto(self.state, self._state_out[:, -1])
         touch = self._sensor_out
-        return Contacts(
-            hull=touch[:, :, 0].max(axis=1) > 0.0,
-            left_leg=touch[:, -1, 1] > 0.0,
-            right_leg=touch[:, -1, 2] > 0.0,
-        )
+        # Touch sensors read normal forces, never negative: a positive sum means some contact.
+        return touch[:, -1, 1:] > 0.0, np.add.reduce(touch[:, :, 0], axis=1) > 0.0
 
     def close(self) -> None:
         """Shut the thread pool down (idempotent)."""

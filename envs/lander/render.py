@@ -13,9 +13,10 @@ import copy
 import mujoco
 import numpy as np
 
+from . import terrain
 from .core import LanderBatch
 from .physics import STATE_SPEC, LanderPhysics
-from .task_base import Commands
+from .task_base import LEFT, MAIN, RATE, RIGHT
 
 #: Flame opacity at full throttle (the flames are invisible when the engine is off).
 FLAME_ALPHA = 0.9
@@ -33,25 +34,29 @@ class LanderRenderer:
         self.height, self.width = frame
         self.model = copy.copy(physics.model)
         self.data = mujoco.MjData(self.model)
-        self._geoms = np.concatenate([physics.terrain_geoms, physics.fill_geoms])
         self._flames = [
             self.model.geom(name).id for name in ("main_flame", "left_flame", "right_flame")
         ]
         self._renderer: mujoco.Renderer | None = None
 
-    def render(self, index: int, commands: Commands) -> np.ndarray:
+    def render(self, index: int, commands: np.ndarray) -> np.ndarray:
         """An (H, W, 3) uint8 frame of lander ``index``."""
         if not 0 <= index < self.physics.num_envs:
             raise ValueError(
                 f"index={index} is not allowed: expected 0..{self.physics.num_envs - 1}"
             )
-        source, model = self.physics.models[index], self.model
-        for field in ("geom_pos", "geom_quat", "geom_size"):
-            getattr(model, field)[self._geoms] = getattr(source, field)[self._geoms]
+        model, physics = self.model, self.physics
+        heights = physics.terrain_heights[index]
+        pos, quat, size = terrain.segment_boxes(heights)
+        boxes, fills = physics.terrain_geoms, physics.fill_geoms
+        model.geom_pos[boxes], model.geom_quat[boxes], model.geom_size[boxes] = pos, quat, size
+        model.geom_pos[fills, 2], model.geom_size[fills, 2] = terrain.fill_boxes(heights)
+        command = commands[index]
+        # The paper's turns show as the side engine that would turn the lander that way.
         throttle = (
-            commands.main[index],
-            max(-commands.side[index], commands.rate[index] > 0),
-            max(commands.side[index], commands.rate[index] < 0),
+            command[MAIN],
+            max(command[LEFT], float(command[RATE] > 0)),
+            max(command[RIGHT], float(command[RATE] < 0)),
         )
         for geom, power in zip(self._flames, throttle):
             model.geom_rgba[geom, 3] = FLAME_ALPHA * min(float(power), 1.0)

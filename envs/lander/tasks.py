@@ -5,7 +5,7 @@
   :class:`~.paper.StableControlTask` (``"stable_control"``): the student paper's two tasks in its
   500 x 500 px scene, mapped onto the model at 1 px = 0.04 unit.
 
-The shared types (:class:`~.task_base.LanderState`, :class:`~.task_base.Commands`,
+The shared types (:class:`~.task_base.LanderState`, the command columns,
 :class:`~.task_base.Outcome`) and the base class live in :mod:`.task_base`.
 """
 
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from .land import LandTask
 from .paper import DirectLandingTask, StableControlTask
-from .task_base import Commands, LanderState, LanderTask, Outcome
+from .task_base import LanderState, LanderTask, Outcome
 
 #: Task name -> task class.
 LANDER_TASKS: dict[str, type[LanderTask]] = {
@@ -24,7 +24,6 @@ LANDER_TASKS: dict[str, type[LanderTask]] = {
 
 __all__ = [
     "LANDER_TASKS",
-    "Commands",
     "DirectLandingTask",
     "LandTask",
     "LanderState",

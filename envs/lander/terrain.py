@@ -27,33 +27,40 @@ FLOOR_Z = -SCENE_HEIGHT / 4
 TERRAIN_MAX_HEIGHT = SCENE_HEIGHT / 2
 #: Vertex x coordinates: -10, -8, ..., 10.
 VERTEX_X = np.linspace(-SCENE_WIDTH / 2, SCENE_WIDTH / 2, TERRAIN_VERTICES)
-#: Vertices forced to the pad height before smoothing (Box2D: CHUNKS // 2 - 2 ... CHUNKS // 2 + 2).
+#: Vertices forced to the pad height before smoothing (Box2D: CHUNKS // 2 - 2 ... CHUNKS // 2 + 2);
+#: after smoothing the middle three (the pad, x in [-2, 2]) stay exactly at 0.
 PAD_VERTICES = slice(TERRAIN_VERTICES // 2 - 2, TERRAIN_VERTICES // 2 + 3)
 #: Segments (between vertex k and k + 1) that are terrain boxes; segments 4 and 5 are the pad.
-TERRAIN_SEGMENTS = (0, 1, 2, 3, 6, 7, 8, 9)
+TERRAIN_SEGMENTS = np.array([0, 1, 2, 3, 6, 7, 8, 9])
+SEGMENT_X = (VERTEX_X[TERRAIN_SEGMENTS] + VERTEX_X[TERRAIN_SEGMENTS + 1]) / 2
+SEGMENT_DX = VERTEX_X[1] - VERTEX_X[0]
 #: Half thickness of a terrain box, perpendicular to its top face. At least the sine of the
 #: steepest slope so that box plus fill leave no gap under the surface (a render detail only).
 SEGMENT_HALF_THICKNESS = 1.0
 #: Half depth (y) of ground boxes; the world is planar, the depth only matters for rendering.
 GROUND_HALF_DEPTH = 0.4
+#: Longest possible half segment (floor to the highest vertex over one chunk): the terrain boxes'
+#: bounding volumes are set once to this size, so they stay valid (if loose) for any terrain.
+MAX_SEGMENT_HALF_LENGTH = np.hypot(SEGMENT_DX, TERRAIN_MAX_HEIGHT) / 2
 #: Smallest half height of a fill box (MuJoCo needs positive sizes; a vertex can touch the floor).
 MIN_FILL_HALF_HEIGHT = 1e-3
+#: Box2D's smoothing: each vertex is the mean of itself and its two neighbours.
+SMOOTHING_KERNEL = np.full(3, 1.0 / 3.0)
 
 
 def terrain_heights(rng: np.random.Generator) -> np.ndarray:
     """Box2D's recipe: vertex heights (relative to the pad top, z = 0) for one episode.
 
     Draws ``TERRAIN_VERTICES + 1`` heights like Gymnasium (the last one only feeds the
-    wrap-around neighbour of vertex 0 in the smoothing), forces the pad vertices and averages each
-    vertex with its two neighbours (Box2D multiplies the sum by 0.33; 1/3 keeps the pad exactly
-    flat at z = 0).
+    wrap-around neighbour of vertex 0 in the smoothing), forces the five central ones to the pad's
+    height and averages each vertex with its two neighbours (Box2D multiplies the sum by 0.33;
+    1/3 keeps the pad exactly flat at z = 0).
     """
-    raw = rng.uniform(0.0, TERRAIN_MAX_HEIGHT, size=TERRAIN_VERTICES + 1) + FLOOR_Z
-    raw[PAD_VERTICES] = 0.0
-    index = np.arange(TERRAIN_VERTICES)
-    smooth = (raw[index - 1] + raw[index] + raw[index + 1]) / 3.0
-    smooth[PAD_VERTICES] = 0.0
-    return smooth
+    raw = np.empty(TERRAIN_VERTICES + 2)
+    raw[1:] = rng.uniform(FLOOR_Z, FLOOR_Z + TERRAIN_MAX_HEIGHT, size=TERRAIN_VERTICES + 1)
+    raw[0] = raw[-1]  # Python's height[-1]: the left neighbour of vertex 0
+    raw[1:][PAD_VERTICES] = 0.0
+    return np.convolve(raw, SMOOTHING_KERNEL, mode="valid")
 
 
 def flat_heights() -> np.ndarray:
@@ -61,35 +68,38 @@ def flat_heights() -> np.ndarray:
     return np.zeros(TERRAIN_VERTICES)
 
 
-def segment_boxes(heights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Box geometry of the terrain segments for vertex ``heights``.
+def segment_boxes(heights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Box geometry of the terrain segments for vertex ``heights`` (..., 11).
 
-    Returns ``(pos, quat, size, fill)`` for the segments of :data:`TERRAIN_SEGMENTS`: box centres
-    (8, 3), orientations as MuJoCo quaternions (8, 4) (a rotation about the y axis), half sizes
-    (8, 3), and the visual fill boxes as (8, 2) ``(centre z, half height)`` under each segment.
+    Returns ``(pos, quat, size)`` for the segments of :data:`TERRAIN_SEGMENTS`: box centres
+    (..., 8, 3), orientations as MuJoCo quaternions (..., 8, 4) (rotations about the y axis, so
+    that each box's top face is its segment) and half sizes (..., 8, 3).
     """
-    seg = np.asarray(TERRAIN_SEGMENTS)
-    x1, x2 = VERTEX_X[seg], VERTEX_X[seg + 1]
-    z1, z2 = heights[seg], heights[seg + 1]
-    dx, dz = x2 - x1, z2 - z1
-    length = np.hypot(dx, dz)
-    slope = np.arctan2(dz, dx)
-    # Unit normal of the top face (pointing up); the centre sits one half thickness below it.
-    normal_x, normal_z = -dz / length, dx / length
-    pos = np.zeros((seg.size, 3))
-    pos[:, 0] = (x1 + x2) / 2 - SEGMENT_HALF_THICKNESS * normal_x
-    pos[:, 2] = (z1 + z2) / 2 - SEGMENT_HALF_THICKNESS * normal_z
-    # A rotation by -slope about +y maps the box's x axis onto (cos slope, 0, sin slope).
-    quat = np.zeros((seg.size, 4))
-    quat[:, 0] = np.cos(-slope / 2)
-    quat[:, 2] = np.sin(-slope / 2)
-    size = np.empty((seg.size, 3))
-    size[:, 0] = length / 2
-    size[:, 1] = GROUND_HALF_DEPTH
-    size[:, 2] = SEGMENT_HALF_THICKNESS
-    fill_top = np.minimum(z1, z2)
-    fill = np.stack([(fill_top + FLOOR_Z) / 2, (fill_top - FLOOR_Z) / 2], axis=1)
-    return pos, quat, size, fill
+    z1 = heights[..., TERRAIN_SEGMENTS]
+    dz = heights[..., TERRAIN_SEGMENTS + 1] - z1
+    length = np.sqrt(SEGMENT_DX**2 + dz * dz)
+    cos_slope, sin_slope = SEGMENT_DX / length, dz / length
+    shape = (*dz.shape, 3)
+    # The centre sits one half thickness below the segment's midpoint, along its normal.
+    pos = np.zeros(shape)
+    pos[..., 0] = SEGMENT_X + SEGMENT_HALF_THICKNESS * sin_slope
+    pos[..., 2] = z1 + dz / 2 - SEGMENT_HALF_THICKNESS * cos_slope
+    # A rotation by -slope about +y (half-angle formulas) maps the box's x axis onto the segment.
+    quat = np.zeros((*dz.shape, 4))
+    quat[..., 0] = np.sqrt((1.0 + cos_slope) / 2)
+    quat[..., 2] = -sin_slope / (2 * quat[..., 0])
+    size = np.empty(shape)
+    size[..., 0] = length / 2
+    size[..., 1] = GROUND_HALF_DEPTH
+    size[..., 2] = SEGMENT_HALF_THICKNESS
+    return pos, quat, size
+
+
+def fill_boxes(heights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Visual boxes filling the ground under each terrain segment: centre z and half height
+    (..., 8), from the floor up to the lower end of the segment."""
+    top = np.minimum(heights[..., TERRAIN_SEGMENTS], heights[..., TERRAIN_SEGMENTS + 1])
+    return (top + FLOOR_Z) / 2, np.maximum((top - FLOOR_Z) / 2, MIN_FILL_HALF_HEIGHT)
 
 
 def ground_height(heights: np.ndarray, x: np.ndarray) -> np.ndarray:

@@ -1,0 +1,115 @@
+"""The lander's MuJoCo physics behaves like a lander: free fall, thrust, steering, legs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rlpipe.envs.lander import terrain
+from rlpipe.envs.lander.core import LanderBatch
+from rlpipe.envs.lander.land import FPS, START_Z
+from rlpipe.envs.lander.physics import LanderPhysics
+
+GRAVITY = -10.0
+CONTROL_DT = 1.0 / FPS
+X, Z, ANGLE, LEFT_LEG, RIGHT_LEG = range(5)
+
+
+def physics_at(qpos: list[float], qvel: list[float] | None = None, n: int = 1) -> LanderPhysics:
+    """``n`` landers at ``qpos`` over flat ground, no engine fired yet."""
+    physics = LanderPhysics(n, CONTROL_DT, GRAVITY)
+    index = np.arange(n)
+    physics.set_terrain(index, np.tile(terrain.flat_heights(), (n, 1)))
+    velocity = np.zeros((n, physics.nv)) if qvel is None else np.tile(qvel, (n, 1))
+    physics.set_state(index, np.tile(qpos, (n, 1)), velocity)
+    return physics
+
+
+def controls(physics: LanderPhysics, **throttle: float) -> np.ndarray:
+    ctrl = np.zeros((physics.num_envs, physics.nu))
+    for name, value in throttle.items():
+        ctrl[:, physics.actuator[name]] = value
+    return ctrl
+
+
+def test_free_fall_matches_half_g_t_squared():
+    # From the task's start height, until just before the feet would reach the pad.
+    physics = physics_at([0.0, START_Z, 0.0, 0.0, 0.0])
+    idle = controls(physics)
+    steps = 65
+    for _ in range(steps):
+        legs, hull = physics.step(idle)
+        assert not legs.any() and not hull.any()
+    t = steps * CONTROL_DT
+    drop = START_Z - physics.qpos[0, Z]
+    assert drop == pytest.approx(-GRAVITY * t**2 / 2, rel=0.01)
+    assert physics.qvel[0, Z] == pytest.approx(GRAVITY * t, rel=1e-9)
+    assert physics.qpos[0, X] == 0.0 and physics.qpos[0, ANGLE] == 0.0
+
+
+def test_main_engine_lifts_the_lander():
+    physics = physics_at([0.0, START_Z, 0.0, 0.0, 0.0])
+    full = controls(physics, main_engine=1.0)
+    steps = 25
+    for _ in range(steps):
+        physics.step(full)
+    t = steps * CONTROL_DT
+    acceleration = physics.qvel[0, Z] / t
+    thrust_to_weight = (acceleration - GRAVITY) / -GRAVITY
+    assert thrust_to_weight > 1.0
+    # Gymnasium's lander: 13 * 4/30 N s per 1/50 s on 4.96 kg against gravity 10 -> 1.75.
+    assert thrust_to_weight == pytest.approx(1.75, rel=0.02)
+    assert physics.qpos[0, Z] > START_Z
+
+
+def test_side_engines_turn_and_push_the_expected_way():
+    # Gymnasium's action 1 ("left") pushes the lander left and turns it counter-clockwise;
+    # action 3 ("right") mirrors it. Through the task, with its random engine dispersion.
+    batch = LanderBatch(2, "land", seed=3, num_threads=0)
+    batch.reset()
+    start = batch.physics.qvel.copy()
+    for _ in range(10):
+        batch.step(np.array([1, 3]))
+    velocity = batch.physics.qvel - start
+    angle = batch.physics.qpos[:, ANGLE]
+    assert velocity[0, X] < 0 and velocity[0, ANGLE] > 0 and angle[0] > 0
+    assert velocity[1, X] > 0 and velocity[1, ANGLE] < 0 and angle[1] < 0
+
+
+def test_legs_compress_on_touchdown_and_hold_the_lander():
+    # Feet 0.09 above the pad, coming down at 2 units/s (a firm but fair landing).
+    physics = physics_at([0.0, 0.6, 0.0, 0.0, 0.0], qvel=[0.0, -2.0, 0.0, 0.0, 0.0])
+    idle = controls(physics)
+    first_contact, deepest = None, 0.0
+    for step in range(150):
+        legs, hull = physics.step(idle)
+        assert not hull.any(), "a gentle touchdown must not hit the hull"
+        if legs.all() and first_contact is None:
+            first_contact = step
+        deepest = max(deepest, physics.qpos[0, LEFT_LEG], physics.qpos[0, RIGHT_LEG])
+    assert first_contact is not None
+    assert deepest > 0.1  # radians of leg compression
+    legs_at_rest = physics.qpos[0, [LEFT_LEG, RIGHT_LEG]]
+    assert np.all(legs_at_rest > 0.05) and np.all(legs_at_rest < deepest)
+    assert legs_at_rest[0] == pytest.approx(legs_at_rest[1], abs=1e-6)  # symmetric landing
+    assert np.abs(physics.qvel[0, :3]).max() < 1e-3  # comes to rest: no limit cycle
+
+
+def test_uneven_terrain_is_solid_and_sloped():
+    heights = terrain.flat_heights()
+    heights[7:] = [0.5, 1.5, 2.5, 3.0]
+    physics = LanderPhysics(1, CONTROL_DT, GRAVITY)
+    physics.set_terrain(np.array([0]), heights[None])
+    x = 7.0
+    ground = terrain.ground_height(heights, np.array([x]))[0]
+    physics.set_state(np.array([0]), np.array([[x, ground + 2.0, 0, 0, 0]]), np.zeros((1, 5)))
+    idle = controls(physics)
+    touched = False
+    for _ in range(50):
+        legs, hull = physics.step(idle)
+        touched |= bool(legs.any() or hull.any())
+    assert touched
+    feet_x, feet_bottom = physics.feet(physics.qpos)
+    # The lander rests on the slope, not on the pad level below it.
+    assert feet_bottom[0] > 0.3
+    assert physics.qpos[0, ANGLE] > 0.05  # tilted by the rising slope (counter-clockwise)

@@ -1,0 +1,67 @@
+"""The tasks are solvable and their rewards make sense: scripted controllers succeed.
+
+100 seeded episodes run at once in one batched env (lander i is seeded 0 + i). The controllers'
+gains were tuned on other seeds (1000-5000), so these episodes are held out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rlpipe.envs.lander.core import LanderBatch
+from rlpipe.envs.lander.heuristic import heuristic_action
+
+EPISODES = 100
+
+
+def run_heuristic(task: str, continuous: bool = False, **options) -> dict[str, np.ndarray]:
+    """One episode per lander under the task's scripted controller."""
+    batch = LanderBatch(EPISODES, task, continuous=continuous, seed=0, **options)
+    observation = batch.reset()
+    done = np.zeros(EPISODES, dtype=bool)
+    returns = np.zeros(EPISODES)
+    success = np.zeros(EPISODES, dtype=bool)
+    terminal_components = np.zeros((EPISODES, len(batch.task.component_names)))
+    while not done.all():
+        result = batch.step(heuristic_action(observation, task, continuous))
+        returns += np.where(done, 0.0, result.reward)
+        ending = ~done & (result.terminated | result.truncated)
+        success |= ending & result.success
+        terminal_components[ending] = result.components[ending]
+        done |= ending
+        observation = result.observation
+    batch.close()
+    return {"returns": returns, "success": success, "terminal": terminal_components}
+
+
+@pytest.mark.parametrize("continuous", [False, True])
+def test_land_heuristic_lands_on_the_pad(continuous):
+    out = run_heuristic("land", continuous)
+    assert out["success"].mean() >= 0.9
+    assert out["returns"].mean() >= 200
+    # Landing episodes end on the +100 "rest" reward, the others mostly with -100.
+    rest = out["terminal"][:, 5]
+    assert np.all(rest[out["success"]] == 100.0)
+
+
+def test_direct_landing_heuristic_touches_down_softly():
+    out = run_heuristic("direct_landing")
+    assert out["success"].mean() >= 0.9
+
+
+def test_direct_landing_delta_rewards_telescope():
+    plain = run_heuristic("direct_landing")
+    delta = run_heuristic("direct_landing", delta_reward=True)
+    # Same seeds, same controller: same episodes. The delta return is R_T - R_0, so a soft
+    # touchdown (R_T high: close to the ground, slow, upright) scores well above a crash's.
+    assert np.array_equal(plain["success"], delta["success"])
+    assert np.all(np.isfinite(delta["returns"]))
+    assert delta["returns"][delta["success"]].mean() > 0.0
+
+
+def test_stable_control_heuristic_hovers_until_the_time_limit():
+    out = run_heuristic("stable_control")
+    assert out["success"].mean() >= 0.9
+    # Near the centre, upright and slow, the per-step reward is positive: 3 sin(theta) dominates.
+    assert out["returns"].mean() > 0.0
