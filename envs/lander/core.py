@@ -15,7 +15,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .physics import LanderPhysics
-from .task_base import LEFT, MAIN, NUM_COMMANDS, RATE, RIGHT, LanderState, LanderTask
+from .task_base import (
+    LEFT,
+    MAIN,
+    NUM_COMMANDS,
+    RATE,
+    RIGHT,
+    LanderState,
+    LanderTask,
+    lookup_actions,
+)
 from .tasks import LANDER_TASKS
 
 #: Box2D's dispersion: the main impulse's length varies by +-50 % (4 +- 2 px lever of 4 px) and
@@ -81,8 +90,13 @@ class LanderBatch:
         self._mix[LEFT, act["left_engine"]] = 1.0
         self._mix[RIGHT, act["right_engine"]] = 1.0
         self._mix[RATE, act["attitude"]] = 1.0
-        self._ctrl_table = self.task.action_table @ self._mix
-        self._fuel_table = self.task.fuel_rate(self.task.action_table) * self.task.control_dt
+        # Discrete actions: one lookup gives the controls, the commands and the fuel of each.
+        table = self.task.action_table
+        self._nu = physics.nu
+        self._action_rows = np.concatenate(
+            [table @ self._mix, table, self.task.fuel_rate(table)[:, None] * self.task.control_dt],
+            axis=1,
+        )
         # Dispersion factor of each actuator: base + noise0 * scale0 + noise1 * scale1.
         self._factor_base = np.ones(physics.nu)
         self._factor_base[act["main_engine_lateral"]] = 0.0
@@ -150,17 +164,18 @@ class LanderBatch:
 
     # ------------------------------------------------------------------ stepping
     def step(self, action: np.ndarray) -> StepResult:
-        """Advance all landers one control step with ``action`` (validated by the task)."""
-        task, physics = self.task, self.physics
+        """Advance all landers one control step with ``action`` (validated; ValueError if bad)."""
+        task, physics, nu = self.task, self.physics, self._nu
         action = task.check_action(action)
-        commands = task.commands(action)
         if task.continuous:
+            commands = task.commands(action)
             ctrl = commands @ self._mix
             fuel = task.fuel_rate(commands) * task.control_dt
         else:
-            ctrl = self._ctrl_table[action]
-            fuel = self._fuel_table[action]
+            rows = lookup_actions(self._action_rows, action)
+            ctrl, commands, fuel = rows[:, :nu], rows[:, nu : nu + NUM_COMMANDS], rows[:, -1]
         if task.enable_wind:
+            ctrl = ctrl.copy()
             self._apply_wind(ctrl)
         if task.engine_dispersion:
             row = self.steps % DISPERSION_CHUNK
@@ -173,7 +188,8 @@ class LanderBatch:
         legs, hull = physics.step(ctrl)
         self.steps += 1
         at_time_limit = self.steps >= task.max_steps
-        self._legs_down = legs.any(axis=1)
+        if task.enable_wind:
+            self._legs_down = legs[:, 0] | legs[:, 1]
         observation, outcome = task.step(self._state(velocity, legs, hull), commands, at_time_limit)
 
         self.fuel_used += fuel
@@ -182,9 +198,15 @@ class LanderBatch:
             terminated = terminated | (self.fuel_used >= task.fuel_capacity)
         self.observation = observation
         self.last_commands = commands
+        # Column by column (not a matmul, whose rounding may depend on the batch size): lander i
+        # must get bit for bit the reward it gets alone.
+        components = outcome.components
+        reward = components[:, 0].copy()
+        for column in range(1, components.shape[1]):
+            reward += components[:, column]
         return StepResult(
             observation=observation,
-            reward=outcome.components.sum(axis=1),
+            reward=reward,
             components=outcome.components,
             terminated=terminated,
             truncated=at_time_limit & ~terminated,

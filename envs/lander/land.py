@@ -183,12 +183,13 @@ class LandTask(LanderTask):
         components[:, SIDE_COST] = -SIDE_ENGINE_COST * (commands[:, LEFT] + commands[:, RIGHT])
         self._prev_shaping = shaping
 
-        vx, vz, omega = state.qvel[:, 0], state.qvel[:, 1], state.qvel[:, 2]
+        qvel, legs = state.qvel, state.legs
+        engines = commands[:, MAIN] + commands[:, LEFT] + commands[:, RIGHT]
         still = (
-            state.legs.all(axis=1)
-            & (vx * vx + vz * vz < REST_SPEED**2)
-            & (np.abs(omega) < REST_ANGULAR_SPEED)
-            & ~commands[:, : RIGHT + 1].any(axis=1)
+            (legs[:, 0] & legs[:, 1])
+            & (np.hypot(qvel[:, 0], qvel[:, 1]) < REST_SPEED)
+            & (np.abs(qvel[:, 2]) < REST_ANGULAR_SPEED)
+            & (engines == 0.0)
         )
         self._rest_steps = np.where(still, self._rest_steps + 1, 0)
         crashed = state.hull
@@ -204,7 +205,8 @@ class LandTask(LanderTask):
             components[rest, REST] = REST_REWARD
             if rest.any():
                 feet_x, _ = state.feet()
-                success = rest & (np.abs(feet_x) <= PAD_HALF_WIDTH).all(axis=1)
+                on_pad = np.abs(feet_x) <= PAD_HALF_WIDTH
+                success = rest & on_pad[:, 0] & on_pad[:, 1]
         return obs, Outcome(components=components, terminated=terminal, success=success)
 
     def observation_bounds(self) -> np.ndarray:

@@ -26,6 +26,14 @@ NUM_COMMANDS = 4
 SIDE_FUEL_RATIO = 0.1
 
 
+def lookup_actions(table: np.ndarray, action: np.ndarray) -> np.ndarray:
+    """Rows of ``table`` for integer actions, ValueError for any action outside the table."""
+    # One comparison checks both ends: as unsigned integers, negative actions are huge.
+    if (action.astype(np.uint64) >= len(table)).any():
+        raise ValueError(f"action must be in 0..{len(table) - 1}, got {action.tolist()}")
+    return table[action]
+
+
 @dataclass
 class LanderState:
     """N landers after a step, in model units (views into the physics state: read, never keep)."""
@@ -137,16 +145,13 @@ class LanderTask:
                 f"action must be an integer array of shape ({n},) in 0..{self.num_actions - 1}, "
                 f"got dtype {action.dtype} and shape {action.shape}"
             )
-        # One comparison catches both ends: negative integers wrap to huge unsigned values.
-        if (action.astype(np.uint64) >= self.num_actions).any():
-            raise ValueError(f"action must be in 0..{self.num_actions - 1}, got {action.tolist()}")
-        return action
+        return action  # the range is checked by the table lookup, see lookup_actions()
 
     def commands(self, action: np.ndarray) -> np.ndarray:
-        """(N, NUM_COMMANDS) engine commands of a validated action batch."""
+        """(N, NUM_COMMANDS) engine commands of a checked action batch."""
         if self.continuous:
             return self._continuous_commands(action.astype(np.float64))
-        return self.action_table[action]
+        return lookup_actions(self.action_table, action)
 
     def _continuous_commands(self, action: np.ndarray) -> np.ndarray:
         raise NotImplementedError
