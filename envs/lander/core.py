@@ -213,6 +213,10 @@ class LanderBatch:
             success=outcome.success,
         )
 
+    def actuator_controls(self, action: np.ndarray) -> np.ndarray:
+        """Nominal actuator controls (..., nu) of discrete actions (no dispersion, no wind)."""
+        return self._action_rows[action][..., : self._nu]
+
     def _apply_wind(self, ctrl: np.ndarray) -> None:
         """Gymnasium's wind force and turbulence torque, only while no leg touches the ground."""
         airborne = ~self._legs_down

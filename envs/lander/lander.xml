@@ -11,10 +11,12 @@
   2 units either side of the centre); the floor is Box2D's y = 0, H/4 = 3.33 units below the pad.
 
   Lean by design (speed is a requirement): the lander collides through 3 geoms (hull box, two leg
-  capsules) and the ground through 11 (floor plane, pad box, 8 terrain boxes, see terrain.py); all
-  other geoms are visual (contype = conaffinity = 0). Lander geoms have contype 1 / conaffinity 0,
-  ground geoms contype 0 / conaffinity 1: only lander-ground pairs are ever tested. The legs rest on
-  their springs, not on a joint limit, so a lander in flight has no active constraint at all.
+  capsules) and the ground through 10 (floor plane, pad box, 8 terrain boxes, see terrain.py); all
+  other geoms are visual (contype = conaffinity = 0, mass 0) and physics.py compiles the stepping
+  models with discardvisual, so they cost nothing per step (-20 % per physics step, measured);
+  only the renderer keeps them. Lander geoms have contype 1 / conaffinity 0, ground geoms
+  contype 0 / conaffinity 1: only lander-ground pairs are ever tested. The legs rest on their
+  springs, not on a joint limit, so a lander in flight has no active constraint at all.
 -->
 <mujoco model="rlpipe_lander">
   <compiler angle="radian" autolimits="true"/>
@@ -72,8 +74,9 @@
 
     <!-- Floor: Box2D's y = 0 edge. A plane is the cheapest collider. -->
     <geom name="floor" class="ground" type="plane" pos="0 0 -3.3333" size="0 0 1"/>
-    <!-- Landing pad, x in [-2, 2], top at z = 0, down to the floor. -->
-    <geom name="pad" class="ground" type="box" pos="0 0 -1.6667" size="2 0.4 1.6667"
+    <!-- Landing pad, x in [-2, 2], top at z = 0, down to the floor; a little deeper (y) than the
+         terrain boxes so that it is drawn in front of their buried corners. -->
+    <geom name="pad" class="ground" type="box" pos="0 0 -1.6667" size="2 0.42 1.6667"
           rgba="0.6 0.6 0.66 1"/>
 
     <!-- Flags at the pad's ends: poles 50 px high, pennants 25 x 10 px (Gymnasium's drawing). -->

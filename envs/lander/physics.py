@@ -44,6 +44,35 @@ JOINTS = ("x", "z", "angle", "left_leg", "right_leg")
 SENSORS = ("hull_touch", "left_leg_touch", "right_leg_touch")
 
 
+def load_model(visual: bool) -> mujoco.MjModel:
+    """lander.xml compiled for stepping (``visual=False``: the visual-only geoms are discarded,
+    about 20 % less work per physics step) or for rendering (everything)."""
+    spec = mujoco.MjSpec.from_file(str(MODEL_PATH))
+    spec.compiler.discardvisual = not visual
+    model = spec.compile()
+    moving = terrain_geom_ids(model)
+    if visual:
+        moving = np.concatenate([moving, [model.geom(f"terrain_fill_{k}").id for k in range(8)]])
+    # Compiled flat, these geoms were flagged as sharing their body's orientation, which makes
+    # MuJoCo ignore geom_quat; they are rotated per lander, so clear the flag.
+    model.geom_sameframe[moving] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
+    # Bounding volumes are compiled from the sizes; make the terrain boxes' hold any terrain once
+    # and for all, so that a reset only writes positions, orientations and sizes.
+    loose = (
+        terrain.MAX_SEGMENT_HALF_LENGTH,
+        terrain.GROUND_HALF_DEPTH,
+        terrain.SEGMENT_HALF_THICKNESS,
+    )
+    model.geom_aabb[terrain_geom_ids(model), 3:] = loose
+    model.geom_rbound[terrain_geom_ids(model)] = np.linalg.norm(loose)
+    return model
+
+
+def terrain_geom_ids(model: mujoco.MjModel) -> np.ndarray:
+    """Ids of the 8 terrain boxes (see :mod:`.terrain`)."""
+    return np.array([model.geom(f"terrain_{k}").id for k in range(len(terrain.TERRAIN_SEGMENTS))])
+
+
 def default_num_threads(num_envs: int) -> int:
     """Threads for ``num_envs`` landers: one per core, none (calling thread) for small batches."""
     cores = os.cpu_count() or 1
@@ -72,7 +101,7 @@ class LanderPhysics:
         num_threads: int | None = None,
         timestep: float | None = None,
     ) -> None:
-        base = mujoco.MjModel.from_xml_path(str(MODEL_PATH))
+        base = load_model(visual=False)
         if timestep is not None:
             base.opt.timestep = timestep
         frame_skip = round(control_dt / base.opt.timestep)
@@ -89,24 +118,10 @@ class LanderPhysics:
         self.qpos_index = {name: int(base.joint(name).qposadr[0]) for name in JOINTS}
         self.total_mass = float(base.body("hull").subtreemass[0])
         self._init_feet(base)
-        self.terrain_geoms = np.array([base.geom(f"terrain_{k}").id for k in range(8)])
-        self.fill_geoms = np.array([base.geom(f"terrain_fill_{k}").id for k in range(8)])
+        self.terrain_geoms = terrain_geom_ids(base)
         self.terrain_vertices = terrain.TERRAIN_VERTICES
         #: (N, 11) vertex heights of each lander's current ground.
         self.terrain_heights = np.zeros((num_envs, terrain.TERRAIN_VERTICES))
-        # Compiled flat, these geoms were flagged as sharing their body's orientation, which makes
-        # MuJoCo ignore geom_quat; they are rotated per lander, so clear the flag.
-        moving = np.concatenate([self.terrain_geoms, self.fill_geoms])
-        base.geom_sameframe[moving] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
-        # Bounding volumes are compiled from the sizes; make them hold any terrain box once and
-        # for all, so that resets only write positions, orientations and sizes.
-        loose = (
-            terrain.MAX_SEGMENT_HALF_LENGTH,
-            terrain.GROUND_HALF_DEPTH,
-            terrain.SEGMENT_HALF_THICKNESS,
-        )
-        base.geom_aabb[self.terrain_geoms, 3:] = loose
-        base.geom_rbound[self.terrain_geoms] = np.linalg.norm(loose)
         self.models: list[mujoco.MjModel] = []
 
         threads = default_num_threads(num_envs) if num_threads is None else num_threads
@@ -238,6 +253,30 @@ class LanderPhysics:
         touch = self._sensor_out
         # Touch sensors read normal forces, never negative: a positive sum means some contact.
         return touch[:, -1, 1:] > 0.0, np.add.reduce(touch[:, :, 0], axis=1) > 0.0
+
+    def rollout_open_loop(self, controls: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Step every lander ``T`` physics steps with ``controls`` (N, T, nu) in ONE rollout call.
+
+        The benchmark's ceiling: the same models, data and threads as :meth:`step`, without the
+        per-control-step round trip to Python. Returns the states (N, T, nstate) and the sensor
+        data (N, T, nsensordata); the landers' current state becomes the last one.
+        """
+        n, steps, _ = controls.shape
+        states = np.empty((n, steps, self.nstate))
+        sensors = np.empty((n, steps, self.model.nsensordata))
+        self._pool.rollout(
+            self.models,
+            self._datas,
+            self.state,
+            np.ascontiguousarray(controls),
+            control_spec=CONTROL_SPEC,
+            skip_checks=True,
+            nstep=steps,
+            state=states,
+            sensordata=sensors,
+        )
+        np.copyto(self.state, states[:, -1])
+        return states, sensors
 
     def close(self) -> None:
         """Shut the thread pool down (idempotent)."""

@@ -8,14 +8,14 @@ flags included). Nothing here touches the simulation.
 
 from __future__ import annotations
 
-import copy
+import weakref
 
 import mujoco
 import numpy as np
 
 from . import terrain
 from .core import LanderBatch
-from .physics import STATE_SPEC, LanderPhysics
+from .physics import STATE_SPEC, LanderPhysics, load_model, terrain_geom_ids
 from .task_base import LEFT, MAIN, RATE, RIGHT
 
 #: Flame opacity at full throttle (the flames are invisible when the engine is off).
@@ -32,8 +32,11 @@ class LanderRenderer:
         self.physics = physics
         self.camera = camera
         self.height, self.width = frame
-        self.model = copy.copy(physics.model)
+        # The physics models dropped the visual-only geoms: draw with the full model.
+        self.model = load_model(visual=True)
         self.data = mujoco.MjData(self.model)
+        self._boxes = terrain_geom_ids(self.model)
+        self._fills = np.array([self.model.geom(f"terrain_fill_{k}").id for k in range(8)])
         self._flames = [
             self.model.geom(name).id for name in ("main_flame", "left_flame", "right_flame")
         ]
@@ -48,7 +51,7 @@ class LanderRenderer:
         model, physics = self.model, self.physics
         heights = physics.terrain_heights[index]
         pos, quat, size = terrain.segment_boxes(heights)
-        boxes, fills = physics.terrain_geoms, physics.fill_geoms
+        boxes, fills = self._boxes, self._fills
         model.geom_pos[boxes], model.geom_quat[boxes], model.geom_size[boxes] = pos, quat, size
         model.geom_pos[fills, 2], model.geom_size[fills, 2] = terrain.fill_boxes(heights)
         command = commands[index]
@@ -64,6 +67,8 @@ class LanderRenderer:
         mujoco.mj_forward(model, self.data)
         if self._renderer is None:
             self._renderer = mujoco.Renderer(model, self.height, self.width)
+            # Free the GL context before interpreter shutdown tears OSMesa down.
+            weakref.finalize(self, self._renderer.close)
         self._renderer.update_scene(self.data, camera=self.camera)
         return self._renderer.render()
 
