@@ -36,8 +36,6 @@ SIDE_DISPERSION = 0.25
 #: random integer in [-9999, 9999).
 WIND_FREQUENCY = 0.01
 WIND_START_RANGE = 9999
-
-
 #: Dispersion factors are drawn per lander in chunks of this many steps (at reset, then as the
 #: episode reaches each chunk): cheap resets, and the same draws whatever the batch size.
 DISPERSION_CHUNK = 64
@@ -198,15 +196,11 @@ class LanderBatch:
             terminated = terminated | (self.fuel_used >= task.fuel_capacity)
         self.observation = observation
         self.last_commands = commands
-        # Column by column (not a matmul, whose rounding may depend on the batch size): lander i
-        # must get bit for bit the reward it gets alone.
-        components = outcome.components
-        reward = components[:, 0].copy()
-        for column in range(1, components.shape[1]):
-            reward += components[:, column]
+        # A row-wise reduction, not a matmul (whose rounding may depend on the batch size):
+        # lander i gets bit for bit the reward it gets alone (tested).
         return StepResult(
             observation=observation,
-            reward=reward,
+            reward=np.add.reduce(outcome.components, axis=1),
             components=outcome.components,
             terminated=terminated,
             truncated=at_time_limit & ~terminated,

@@ -48,10 +48,10 @@ GRAVITY_LIMIT = -12.0
 #: engine fires for |a1| > 0.5 at 50..100 %.
 MIN_THROTTLE = 0.5
 SIDE_DEAD_ZONE = 0.5
-#: Observation entries 0-5 are (q - OFFSET) * SCALE of these state quantities (Gymnasium's).
-OBS_OFFSET = np.array([0.0, LEG_DOWN, 0.0, 0.0, 0.0, 0.0])
+#: The observation is (q - OFFSET) * SCALE of q = (x, z, vx, vz, angle, omega, left, right).
+OBS_OFFSET = np.array([0.0, LEG_DOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 OBS_SCALE = np.array(
-    [1 / X_SCALE, 1 / Y_SCALE, X_SCALE / FPS, Y_SCALE / FPS, 1.0, ANGULAR_VELOCITY_SCALE]
+    [1 / X_SCALE, 1 / Y_SCALE, X_SCALE / FPS, Y_SCALE / FPS, 1.0, ANGULAR_VELOCITY_SCALE, 1.0, 1.0]
 )
 #: Columns of the reward components.
 SHAPING, MAIN_COST, SIDE_COST, CRASH, OUT_OF_SCENE, REST = range(6)
@@ -154,16 +154,16 @@ class LandTask(LanderTask):
         q = np.concatenate(
             [qpos[:, :2], qvel[:, :2], qpos[:, 2:3], qvel[:, 2:3], state.legs], axis=1
         )
-        q[:, :6] -= OBS_OFFSET
-        q[:, :6] *= OBS_SCALE
+        q -= OBS_OFFSET
+        q *= OBS_SCALE
         return q.astype(np.float32), q
 
     @staticmethod
     def shaping(obs: np.ndarray) -> np.ndarray:
         """Gymnasium's shaping potential of (float64) observations."""
-        lengths = np.hypot(obs[:, 0], obs[:, 1]) + np.hypot(obs[:, 2], obs[:, 3])
+        lengths = np.hypot(obs[:, 0:4:2], obs[:, 1:4:2])  # |(x, y)| and |(vx, vy)|
         return LEG_CONTACT_REWARD * (obs[:, 6] + obs[:, 7]) - SHAPING_WEIGHT * (
-            lengths + np.abs(obs[:, 4])
+            lengths[:, 0] + lengths[:, 1] + np.abs(obs[:, 4])
         )
 
     def start(self, index: np.ndarray, state: LanderState) -> np.ndarray:

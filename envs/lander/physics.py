@@ -115,7 +115,12 @@ class LanderPhysics:
         self.frame_skip = frame_skip
         self.control_dt = control_dt
         self.actuator = {name: base.actuator(name).id for name in ACTUATORS}
-        self.qpos_index = {name: int(base.joint(name).qposadr[0]) for name in JOINTS}
+        # The tasks read qpos as (x, z, angle, left leg, right leg) and the touch sensors as
+        # (hull, left leg, right leg): check that lander.xml still lays them out so.
+        if [int(base.joint(name).qposadr[0]) for name in JOINTS] != list(range(len(JOINTS))):
+            raise ValueError(f"lander.xml must define the joints {JOINTS} in this order")
+        if [int(base.sensor(name).adr[0]) for name in SENSORS] != list(range(len(SENSORS))):
+            raise ValueError(f"lander.xml must define the sensors {SENSORS} in this order")
         self.total_mass = float(base.body("hull").subtreemass[0])
         self._init_feet(base)
         self.terrain_geoms = terrain_geom_ids(base)
