@@ -46,6 +46,17 @@ def test_check_env_specs(task, continuous):
     assert env.observation_spec["observation"].shape == (3, len(env.observation_names))
 
 
+def test_info_false_leaves_the_info_entries_out():
+    env = LanderEnv(num_envs=2, seed=0, info=False)
+    check_env_specs(env)
+    td = env.rollout(5, break_when_any_done=False)
+    assert "success" not in td["next"].keys() and "reward_components" not in td["next"].keys()
+    full = LanderEnv(num_envs=2, seed=0).rollout(5, break_when_any_done=False)
+    assert torch.equal(td["next", "observation"], full["next", "observation"])
+    with pytest.raises(ValueError, match="info"):
+        LanderEnv(num_envs=2, info="no")
+
+
 def test_contract_keys_shapes_and_dtypes():
     env = LanderEnv(num_envs=5, seed=1)
     td = env.rollout(20, break_when_any_done=False)

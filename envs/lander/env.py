@@ -65,7 +65,9 @@ class LanderEnv(EnvBase):
     ## Arguments
     ``num_envs`` (1), ``task`` ("land"), ``continuous`` (False), ``seed`` (None: random),
     ``device`` ("cpu"; data are produced on the CPU and moved), ``num_threads`` (None: one per
-    core from 16 landers up, else the calling thread), and the task's options: ``max_steps``,
+    core from 16 landers up, else the calling thread), ``info`` (True; False leaves ``"success"``
+    and ``"reward_components"`` out of the specs and the data: TorchRL handles 7 leaves fewer per
+    step, which is faster, see bench/results.md), and the task's options: ``max_steps``,
     ``gravity``, ``enable_wind``, ``wind_power``, ``turbulence_power``, ``fuel_capacity`` and, for
     the paper's tasks, ``delta_reward``. Bad values raise a one-line ``ValueError``.
     """
@@ -80,9 +82,13 @@ class LanderEnv(EnvBase):
         seed: int | None = None,
         device: Any = "cpu",
         num_threads: int | None = None,
+        info: bool = True,
         **task_options: Any,
     ) -> None:
+        if not isinstance(info, bool):
+            raise ValueError(f"info={info!r} is not allowed: expected True or False")
         self.batch = LanderBatch(num_envs, task, continuous, seed, num_threads, **task_options)
+        self.info = info
         super().__init__(device=device, batch_size=torch.Size([num_envs]))
         self.task_name = task
         self.continuous = continuous
@@ -93,16 +99,17 @@ class LanderEnv(EnvBase):
         n = num_envs
         flag = Categorical(2, shape=(n, 1), dtype=torch.bool, device=self.device)
         scalar = Unbounded(shape=(n, 1), dtype=torch.float32, device=self.device)
-        self.observation_spec = Composite(
-            observation=Unbounded(
+        observations = {
+            "observation": Unbounded(
                 shape=(n, spec_task.observation_dim), dtype=torch.float32, device=self.device
-            ),
-            success=flag.clone(),
-            reward_components=Composite(
+            )
+        }
+        if info:
+            observations["success"] = flag.clone()
+            observations["reward_components"] = Composite(
                 {name: scalar.clone() for name in spec_task.component_names}, shape=(n,)
-            ),
-            shape=(n,),
-        )
+            )
+        self.observation_spec = Composite(observations, shape=(n,))
         if continuous:
             self.action_spec = Bounded(
                 -1.0, 1.0, shape=(n, 2), dtype=torch.float32, device=self.device
@@ -118,7 +125,6 @@ class LanderEnv(EnvBase):
         self._cpu = torch.device("cpu")
         self._on_cpu = self.device == self._cpu
         self._false = torch.zeros((n, 1), dtype=torch.bool)
-        self._zero = torch.zeros((n, 1), dtype=torch.float32)
 
     # ------------------------------------------------------------------ EnvBase
     def _set_seed(self, seed: int | None) -> None:
@@ -131,51 +137,49 @@ class LanderEnv(EnvBase):
             if mask is not None:
                 index = mask.reshape(-1).nonzero().reshape(-1).cpu().numpy()
         observation = self.batch.reset(index)
-        size = self.batch_size
-        components = {name: self._zero.clone() for name in self.component_names}
-        out = TensorDict._new_unsafe(
-            {
-                "observation": torch.from_numpy(observation),
-                "done": self._false.clone(),
-                "terminated": self._false.clone(),
-                "truncated": self._false.clone(),
-                "success": self._false.clone(),
-                "reward_components": TensorDict._new_unsafe(
-                    components, batch_size=size, device=self._cpu
-                ),
-            },
-            batch_size=size,
-            device=self._cpu,
-        )
-        return out if self._on_cpu else out.to(self.device)
+        n = self.batch.num_envs
+        false = self._false
+        entries = {
+            "observation": torch.from_numpy(observation),
+            "done": false.clone(),
+            "terminated": false.clone(),
+            "truncated": false.clone(),
+        }
+        if self.info:
+            entries["success"] = false.clone()
+            zeros = torch.zeros((n, len(self.component_names)), dtype=torch.float32)
+            entries["reward_components"] = self._components(zeros)
+        return self._tensordict(entries)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict.get("action")
         result = self.batch.step(action.detach().cpu().numpy())
-        # TensorDict._new_unsafe skips validation (TorchRL's own wrappers do the same): every
-        # entry below is built here with the right shape. Tensors share the numpy buffers, which
-        # the simulator never writes again.
-        size = self.batch_size
         terminated = torch.from_numpy(result.terminated).unsqueeze(-1)
         truncated = torch.from_numpy(result.truncated).unsqueeze(-1)
-        components = torch.from_numpy(result.components)
-        out = TensorDict._new_unsafe(
-            {
-                "observation": torch.from_numpy(result.observation),
-                "reward": torch.from_numpy(result.reward).unsqueeze(-1),
-                "done": terminated | truncated,
-                "terminated": terminated,
-                "truncated": truncated,
-                "success": torch.from_numpy(result.success).unsqueeze(-1),
-                "reward_components": TensorDict._new_unsafe(
-                    {name: components[:, k : k + 1] for k, name in enumerate(self.component_names)},
-                    batch_size=size,
-                    device=self._cpu,
-                ),
-            },
-            batch_size=size,
-            device=self._cpu,
+        entries = {
+            "observation": torch.from_numpy(result.observation),
+            "reward": torch.from_numpy(result.reward).unsqueeze(-1),
+            "done": terminated | truncated,
+            "terminated": terminated,
+            "truncated": truncated,
+        }
+        if self.info:
+            entries["success"] = torch.from_numpy(result.success).unsqueeze(-1)
+            entries["reward_components"] = self._components(torch.from_numpy(result.components))
+        return self._tensordict(entries)
+
+    def _components(self, components: torch.Tensor) -> TensorDict:
+        """The (N, C) component columns as a nested TensorDict of (N, 1) entries."""
+        columns = components.split(1, dim=1)
+        return TensorDict._new_unsafe(
+            dict(zip(self.component_names, columns)), batch_size=self.batch_size, device=self._cpu
         )
+
+    def _tensordict(self, entries: dict[str, Any]) -> TensorDict:
+        # TensorDict._new_unsafe skips validation (TorchRL's own wrappers do the same): every
+        # entry here is built with the right shape. Tensors share the numpy buffers, which the
+        # simulator never writes again.
+        out = TensorDict._new_unsafe(entries, batch_size=self.batch_size, device=self._cpu)
         return out if self._on_cpu else out.to(self.device)
 
     @property
