@@ -49,9 +49,10 @@ def test_check_env_specs(task, continuous):
 def test_info_false_leaves_the_info_entries_out():
     env = LanderEnv(num_envs=2, seed=0, info=False)
     check_env_specs(env)
-    td = env.rollout(5, break_when_any_done=False)
-    assert "success" not in td["next"].keys() and "reward_components" not in td["next"].keys()
-    full = LanderEnv(num_envs=2, seed=0).rollout(5, break_when_any_done=False)
+    td = env.rollout(50, random_policy(env, 1), break_when_any_done=False)
+    assert "success" not in td["next"] and "reward_components" not in td["next"]
+    full_env = LanderEnv(num_envs=2, seed=0)
+    full = full_env.rollout(50, random_policy(full_env, 1), break_when_any_done=False)
     assert torch.equal(td["next", "observation"], full["next", "observation"])
     with pytest.raises(ValueError, match="info"):
         LanderEnv(num_envs=2, info="no")
