@@ -47,8 +47,8 @@ def test_check_env_specs(task, continuous):
 
 
 def test_info_false_leaves_the_info_entries_out():
+    check_env_specs(LanderEnv(num_envs=2, seed=0, info=False))
     env = LanderEnv(num_envs=2, seed=0, info=False)
-    check_env_specs(env)
     td = env.rollout(50, random_policy(env, 1), break_when_any_done=False)
     assert "success" not in td["next"] and "reward_components" not in td["next"]
     full_env = LanderEnv(num_envs=2, seed=0)
