@@ -60,6 +60,11 @@ SHAPING, MAIN_COST, SIDE_COST, CRASH, OUT_OF_SCENE, REST = range(6)
 class LandTask(LanderTask):
     """Land on the pad: Gymnasium's LunarLander-v3 rewards, ends and observation.
 
+    ## Description
+    The lecture's lunar lander: bring the MuJoCo lander (Box2D's masses, engine forces and
+    scale) from the top of the scene to rest on the pad between the flags, over seeded uneven
+    terrain, with Box2D's random engine dispersion and optional wind.
+
     ## Action Space
     ``Discrete(4)``: 0 nothing, 1 left engine (pushes left, turns counter-clockwise), 2 main
     engine, 3 right engine. With ``continuous=True``, ``Box(-1, 1, (2,))`` with Gymnasium's

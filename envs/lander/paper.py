@@ -1,4 +1,4 @@
-"""The student paper's two tasks, ``direct_landing`` and ``stable_control`` (../shared/seeds/001).
+"""What the student paper's two tasks share (../shared/seeds/001): scene, actions, inputs.
 
 The paper's lander lives in a 500 x 500 px scene with gravity 50 px/s^2, runs at 20 fps, turns
 at most 10 deg/s and accelerates at most 100 px/s^2, with six actions (neutral, accelerate, left,
@@ -21,7 +21,7 @@ import numpy as np
 
 from . import options as opt
 from . import terrain
-from .task_base import MAIN, NUM_COMMANDS, RATE, SIDE_FUEL_RATIO, LanderState, LanderTask, Outcome
+from .task_base import MAIN, NUM_COMMANDS, RATE, SIDE_FUEL_RATIO, LanderState, LanderTask
 
 SCENE_PX = 500.0
 UNITS_PER_PX = terrain.SCENE_WIDTH / SCENE_PX
@@ -203,142 +203,6 @@ class PaperTask(LanderTask):
         return OBSERVATION_BOUND
 
 
-def _log_inverse(value: np.ndarray, floor: float) -> np.ndarray:
+def log_inverse(value: np.ndarray, floor: float) -> np.ndarray:
     """log(1 / value) guarded against log(0): values under ``floor`` count as ``floor``."""
     return -np.log(np.maximum(np.abs(value), floor))
-
-
-class DirectLandingTask(PaperTask):
-    """The paper's direct landing: come down softly, upright, on the flat ground.
-
-    ## Action Space
-    ``Discrete(6)``: 0 neutral, 1 accelerate (main engine, 100 px/s^2), 2 left (turn
-    counter-clockwise at 10 deg/s), 3 right (clockwise), 4 left+accelerate, 5 right+accelerate.
-    With ``continuous=True``, ``Box(-1, 1, (2,))``: main throttle ``max(a0, 0)`` and turn rate
-    ``-a1 * 10 deg/s`` (a1 > 0 turns right, as in ``land``).
-
-    ## Observation Space
-    11 floats, the paper's inputs: vx, vy (px/s / 100), ax, ay (px/s^2 / 100, the mean over the last
-    step; gravity at the start), angular velocity / (10 deg/s), cos theta, sin theta (heading from
-    the horizontal, upright = 90 deg), x, y, x' = 500 - x, y' = 500 - y (px / 500; y is the hull's
-    height above the ground).
-
-    ## Rewards
-    The paper's R = 0.5 log(1/dist) + 3 sin(theta) + log(1/|vy|) as components ``distance``
-    (dist: height of the feet above the ground, px), ``heading`` and ``vertical_speed`` (px/s);
-    distances under 1 px and speeds under 1 px/s count as 1. With ``delta_reward=True`` each
-    component is R_t - R_(t-1) (the paper's "delta of rewards").
-
-    ## Starting State
-    x in [100, 400] px, y in [350, 450] px, |vx|, |vy| <= 20 px/s, tilt within 5 deg, not turning
-    (the paper's "more stable initial state").
-
-    ## Episode End
-    Terminated at touchdown (a leg or the hull touches the ground) or on leaving the scene (x
-    outside [0, 500] px or y above 500 px); truncated at ``max_steps``. Success: touchdown on the
-    legs with |vx|, |vy| <= 30 px/s (the velocity at the start of the touchdown step) and
-    |cos theta| <= 0.2 with sin theta > 0.
-
-    ## Arguments
-    ``max_steps`` (600 = 30 s), ``gravity`` (-50 px/s^2, in (-100, 0)), ``delta_reward`` (False),
-    ``enable_wind`` (False), ``wind_power`` (3 N), ``turbulence_power`` (0.3 N m),
-    ``fuel_capacity`` (None: unlimited; else seconds of full main-engine burn).
-    """
-
-    name = "direct_landing"
-    component_names = ("distance", "heading", "vertical_speed")
-    defaults = {
-        "max_steps": 600,
-        "gravity": GRAVITY_PX,
-        "delta_reward": False,
-        "enable_wind": False,
-        "wind_power": PAPER_WIND_POWER,
-        "turbulence_power": PAPER_TURBULENCE_POWER,
-        "fuel_capacity": None,
-    }
-    start_x, start_y, start_speed = DIRECT_START_X, DIRECT_START_Y, START_SPEED
-
-    def paper_reward(self, state: LanderState) -> np.ndarray:
-        _, sin_h = self.heading(state)
-        return np.stack(
-            [
-                DISTANCE_WEIGHT * _log_inverse(state.feet()[1] / UNITS_PER_PX, MIN_DISTANCE_PX),
-                HEADING_WEIGHT * sin_h,
-                _log_inverse(state.qvel[:, 1] / UNITS_PER_PX, MIN_SPEED_PX),
-            ],
-            axis=1,
-        )
-
-    def step(
-        self, state: LanderState, commands: np.ndarray, at_time_limit: np.ndarray
-    ) -> tuple[np.ndarray, Outcome]:
-        obs = self.observe(state)
-        x_px, y_px = self.scene_position(state)
-        touchdown = state.legs.any(axis=1) | state.hull
-        left_scene = (x_px < 0.0) | (x_px > SCENE_PX) | (y_px > SCENE_PX)
-        cos_h, sin_h = self.heading(state)
-        soft = (np.abs(state.prev_velocity) <= SUCCESS_SPEED_PX * UNITS_PER_PX).all(axis=1)
-        success = touchdown & ~state.hull & soft & self.heading_ok(cos_h, sin_h)
-        outcome = Outcome(self._components(state), touchdown | left_scene, success)
-        return obs, outcome
-
-
-class StableControlTask(PaperTask):
-    """The paper's stable control: hover in the scene, upright and slow, until the time limit.
-
-    ## Action Space
-    As :class:`DirectLandingTask`.
-
-    ## Observation Space
-    As :class:`DirectLandingTask`.
-
-    ## Rewards
-    The paper's R = -k + 3 sin(theta) + log(1/|vy|) with k = max{x, y, x', y'} / 10 - 25 (px;
-    x' = 500 - x, y' = 500 - y, so k is 0 at the centre and 25 at an edge), as components
-    ``boundary`` (-k), ``heading`` and ``vertical_speed``; speeds under 1 px/s count as 1.
-    ``delta_reward=True`` gives R_t - R_(t-1) per component.
-
-    ## Starting State
-    Near the centre: x, y in [225, 275] px, |vx|, |vy| <= 10 px/s, tilt within 5 deg.
-
-    ## Episode End
-    Terminated when the lander touches a boundary (the hull leaves [0, 500] px in x or y, or any
-    part touches the ground) or runs out of fuel; truncated at ``max_steps``. Success: reaching the
-    time limit in the scene, upright (|cos theta| <= 0.2, sin theta > 0) and slow (|vx|, |vy| <=
-    30 px/s).
-
-    ## Arguments
-    As :class:`DirectLandingTask`, except ``fuel_capacity`` (20 s of full main-engine burn: the
-    paper ends an episode when the fuel runs out; hovering burns about 0.5 s per second).
-    """
-
-    name = "stable_control"
-    component_names = ("boundary", "heading", "vertical_speed")
-    defaults = {**DirectLandingTask.defaults, "fuel_capacity": 20.0}
-    start_x, start_y, start_speed = STABLE_START_X, STABLE_START_Y, START_SPEED / 2
-
-    def paper_reward(self, state: LanderState) -> np.ndarray:
-        x_px, y_px = self.scene_position(state)
-        farthest = np.maximum.reduce([x_px, y_px, SCENE_PX - x_px, SCENE_PX - y_px])
-        _, sin_h = self.heading(state)
-        return np.stack(
-            [
-                -(farthest / BOUNDARY_DIVISOR - BOUNDARY_OFFSET),
-                HEADING_WEIGHT * sin_h,
-                _log_inverse(state.qvel[:, 1] / UNITS_PER_PX, MIN_SPEED_PX),
-            ],
-            axis=1,
-        )
-
-    def step(
-        self, state: LanderState, commands: np.ndarray, at_time_limit: np.ndarray
-    ) -> tuple[np.ndarray, Outcome]:
-        obs = self.observe(state)
-        x_px, y_px = self.scene_position(state)
-        inside = (x_px > 0.0) & (x_px < SCENE_PX) & (y_px > 0.0) & (y_px < SCENE_PX)
-        grounded = state.legs.any(axis=1) | state.hull
-        terminated = ~inside | grounded
-        cos_h, sin_h = self.heading(state)
-        slow = (np.abs(state.qvel[:, :2]) <= SUCCESS_SPEED_PX * UNITS_PER_PX).all(axis=1)
-        success = at_time_limit & ~terminated & slow & self.heading_ok(cos_h, sin_h)
-        return obs, Outcome(self._components(state), terminated, success)
