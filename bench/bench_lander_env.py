@@ -1,0 +1,338 @@
+"""Benchmark of the MuJoCo lander: random-policy env steps per second, and the design measurements.
+
+All in one run (``.venv/bin/python -m bench.bench_lander_env``), written to bench/results.md:
+
+(a) ``LanderEnv`` with N = 1, 16, 256 through a TorchRL rollout and through a ``Collector``;
+(b) Gymnasium's LunarLander-v3 (Box2D) in a plain Python loop;
+(c) TorchRL's ``GymEnv("LunarLander-v3")``, rollout and Collector;
+(d) the ceiling: the same MJCF, models and threads stepped open-loop by ``mujoco.rollout`` in one
+    call per episode-length of random controls, converted to env steps (physics steps / frame skip);
+
+and the measurements behind the design: the timestep (heuristic outcomes, free-fall error and cost
+per timestep), the terrain representation (boxes, mocap boxes, heightfield) and the thread count
+for small batches. Every figure is the best of a few repeats (the machine is shared).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import torch
+from mujoco import rollout
+from torchrl.collectors import Collector
+from torchrl.envs import GymEnv
+
+import rlpipe  # noqa: F401  (MUJOCO_GL, Gymnasium ids)
+from bench.common import markdown_table, write_section
+from rlpipe.envs import LanderEnv
+from rlpipe.envs.lander import physics as lander_physics
+from rlpipe.envs.lander import terrain
+from rlpipe.envs.lander.core import LanderBatch
+from rlpipe.envs.lander.heuristic import heuristic_action
+
+COMMAND = ".venv/bin/python -m bench.bench_lander_env"
+BATCH_SIZES = (1, 16, 256)
+REPEATS = 3
+ROLLOUT_FRAMES = {1: 4000, 16: 16_000, 256: 51_200}
+COLLECTOR_BATCHES = 4
+TIMESTEPS = (0.01, 0.005, 0.0025, 0.001)  # the last is the reference
+HEURISTIC_EPISODES = 100
+GOAL_CEILING, GOAL_BOX2D, GOAL_GYMENV = 0.60, 4.0, 1.0
+
+
+def best_rate(run: Callable[[], int]) -> float:
+    """Best frames/s of ``run`` (which returns its frame count) over REPEATS, after a warm-up."""
+    run()
+    best = 0.0
+    for _ in range(REPEATS):
+        start = time.perf_counter()
+        frames = run()
+        best = max(best, frames / (time.perf_counter() - start))
+    return best
+
+
+def rollout_rate(env, frames: int) -> float:
+    steps = frames // env.batch_size.numel()
+    return best_rate(lambda: env.rollout(steps, break_when_any_done=False).numel())
+
+
+def collector_rate(make_env: Callable[[], object], num_envs: int) -> float:
+    frames_per_batch = max(1024, 64 * num_envs)
+    collector = Collector(
+        make_env(), policy=None, frames_per_batch=frames_per_batch, total_frames=-1
+    )
+    batches = iter(collector)
+
+    def run() -> int:
+        return sum(next(batches).numel() for _ in range(COLLECTOR_BATCHES))
+
+    rate = best_rate(run)
+    collector.shutdown()
+    return rate
+
+
+def box2d_loop_rate(steps: int = 20_000) -> float:
+    env = gym.make("LunarLander-v3")
+    env.reset(seed=0)
+    env.action_space.seed(0)
+
+    def run() -> int:
+        for _ in range(steps):
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+            if terminated or truncated:
+                env.reset()
+        return steps
+
+    return best_rate(run)
+
+
+def random_episode_length(num_envs: int = 256, steps: int = 400) -> float:
+    """Mean length (control steps) of random-policy episodes of the land task."""
+    env = LanderEnv(num_envs, seed=1)
+    data = env.rollout(steps, break_when_any_done=False)
+    return num_envs * steps / max(int(data["next", "done"].sum()), 1)
+
+
+def random_controls(batch: LanderBatch, steps: int, rng: np.random.Generator) -> np.ndarray:
+    """Random-policy actuator controls, held over each frame skip: (N, steps * frame_skip, nu)."""
+    actions = rng.integers(batch.task.num_actions, size=(batch.num_envs, steps))
+    return np.repeat(batch.actuator_controls(actions), batch.physics.frame_skip, axis=1)
+
+
+def ceiling_rate(num_envs: int, rounds: int = 8, horizon: int = 16, between: int = 25) -> float:
+    """Env steps/s of the physics alone: the same models and threads stepped open-loop by one
+    ``mujoco.rollout`` call per round, ``horizon`` control steps of random controls, from the
+    states of a running random-policy batch (so the mix of flight and contact is the env's)."""
+    batch = LanderBatch(num_envs, seed=2)
+    batch.reset()
+    rng = np.random.default_rng(0)
+    physics = batch.physics
+
+    def run() -> int:
+        elapsed = 0.0
+        for _ in range(rounds):
+            _random_steps(batch, rng, between)  # untimed: move on to new states
+            saved = physics.state.copy()
+            controls = random_controls(batch, horizon, rng)
+            start = time.perf_counter()
+            physics.rollout_open_loop(controls)
+            elapsed += time.perf_counter() - start
+            physics.state[:] = saved
+        return num_envs * horizon * rounds, elapsed
+
+    run()
+    return max(frames / elapsed for frames, elapsed in (run() for _ in range(REPEATS)))
+
+
+def _random_steps(batch: LanderBatch, rng: np.random.Generator, steps: int) -> None:
+    for _ in range(steps):
+        result = batch.step(rng.integers(batch.task.num_actions, size=batch.num_envs))
+        done = result.terminated | result.truncated
+        if done.any():
+            batch.reset(np.flatnonzero(done))
+
+
+# ---------------------------------------------------------------- design measurements
+def heuristic_outcome(batch: LanderBatch) -> tuple[float, float]:
+    observation = batch.reset()
+    n = batch.num_envs
+    done, returns, success = np.zeros(n, bool), np.zeros(n), np.zeros(n, bool)
+    while not done.all():
+        result = batch.step(heuristic_action(observation, "land"))
+        returns += np.where(done, 0.0, result.reward)
+        ending = ~done & (result.terminated | result.truncated)
+        success |= ending & result.success
+        done |= ending
+        observation = result.observation
+    return float(success.mean()), float(returns.mean())
+
+
+def timestep_study(episode_steps: int) -> str:
+    rows = []
+    for dt in TIMESTEPS:
+        success, mean_return = heuristic_outcome(
+            LanderBatch(HEURISTIC_EPISODES, seed=0, timestep=dt)
+        )
+        single = LanderBatch(64, seed=3, num_threads=0, timestep=dt)
+        controls = random_controls(single, episode_steps, np.random.default_rng(0))
+        single.reset()
+        start = time.perf_counter()
+        single.physics.rollout_open_loop(controls)
+        per_step = (time.perf_counter() - start) / (64 * episode_steps) * 1e6
+        fall = lander_physics.LanderPhysics(1, 0.02, -10.0, timestep=dt)
+        fall.set_state(np.array([0]), np.array([[0.0, 50.0, 0, 0, 0]]), np.zeros((1, 5)))
+        for _ in range(50):  # 1 s
+            fall.step(np.zeros((1, fall.nu)))
+        fall_error = abs((50.0 - fall.qpos[0, 1]) / (10.0 / 2) - 1.0)
+        rows.append(
+            [f"{dt:g} s", fall.frame_skip, f"{success:.0%}", f"{mean_return:.1f}",
+             f"{fall_error:.2%}", f"{per_step:.1f}"]
+        )  # fmt: skip
+    return markdown_table(
+        ["timestep", "physics steps per 50 Hz step", "heuristic landed (100 seeds)",
+         "mean return", "free-fall error at 1 s", "physics µs per env step (1 thread)"],
+        rows,
+    )  # fmt: skip
+
+
+def terrain_variant(kind: str) -> mujoco.MjModel:
+    """lander.xml with its terrain as static boxes (as shipped), mocap boxes or a heightfield."""
+    spec = mujoco.MjSpec.from_file(str(lander_physics.MODEL_PATH))
+    boxes = [spec.geom(f"terrain_{k}") for k in range(8)]
+    if kind == "mocap boxes":
+        for box in boxes:
+            body = spec.worldbody.add_body(mocap=True, pos=box.pos)
+            body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=box.size, contype=0, conaffinity=1)
+            spec.delete(box)
+    elif kind == "heightfield":
+        for box in boxes:
+            spec.delete(box)
+        columns = 4 * (terrain.TERRAIN_VERTICES - 1) + 1
+        half_height = terrain.TERRAIN_MAX_HEIGHT / 2
+        spec.add_hfield(name="ground", nrow=2, ncol=columns, size=[10, 0.4, 2 * half_height, 0.1])
+        # Flat at the pad's height; MuJoCo normalizes elevations to [0, 1], so the two end
+        # columns carry the extremes (the floor and the top of the range).
+        elevation = np.full((2, columns), 0.5)
+        elevation[:, 0], elevation[:, -1] = 0.0, 1.0
+        spec.hfield("ground").userdata = elevation.ravel().tolist()
+        spec.worldbody.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="ground", pos=[0, 0, terrain.FLOOR_Z],
+            contype=0, conaffinity=1,
+        )  # fmt: skip
+    return spec.compile()
+
+
+def terrain_study(steps: int = 400, n: int = 64) -> str:
+    pool = rollout.Rollout(nthread=0)
+    rows = []
+    for kind in ("static boxes (shipped)", "mocap boxes", "heightfield"):
+        model = terrain_variant(kind)
+        data = mujoco.MjData(model)
+        spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_MOCAP_POS
+        costs = []
+        for x, z, gravity in ((0.0, 8.0, 0.0), (0.0, 0.47, -10.0), (6.0, 0.47, -10.0)):
+            model.opt.gravity[2] = gravity
+            mujoco.mj_resetData(model, data)
+            data.qpos[:2] = x, z
+            state = np.empty((n, mujoco.mj_stateSize(model, lander_physics.STATE_SPEC)))
+            mujoco.mj_getState(model, data, state[0], lander_physics.STATE_SPEC)
+            state[:] = state[0]
+            control = np.zeros((n, steps, mujoco.mj_stateSize(model, spec)))
+            control[:, :, model.nu :] = model.body_pos[model.body_mocapid >= 0].ravel()
+            start = time.perf_counter()
+            pool.rollout([model] * n, [data], state, control, control_spec=spec, nstep=steps)
+            costs.append((time.perf_counter() - start) / (n * steps) * 1e6)
+        rows.append([kind, *(f"{c:.2f}" for c in costs)])
+    return markdown_table(
+        ["terrain", "µs/physics step in flight", "standing on the pad", "standing on terrain"], rows
+    )
+
+
+def threads_study() -> str:
+    rows = []
+    for n in (1, 4, 8, 16, 32, 64):
+        rates = []
+        for threads in (0, os.cpu_count() or 1):
+            batch = LanderBatch(n, seed=0, num_threads=threads)
+            batch.reset()
+            actions = np.random.default_rng(0).integers(4, size=(2000, n))
+            rates.append(best_rate(lambda b=batch, a=actions: _numpy_loop(b, a)))
+        rows.append([n, f"{rates[0] / 1e3:.1f}k", f"{rates[1] / 1e3:.1f}k"])
+    return markdown_table(["N", "calling thread", f"{os.cpu_count()} pool threads"], rows)
+
+
+def _numpy_loop(batch: LanderBatch, actions: np.ndarray) -> int:
+    for action in actions:
+        result = batch.step(action)
+        done = result.terminated | result.truncated
+        if done.any():
+            batch.reset(np.flatnonzero(done))
+    return actions.size
+
+
+def k(rate: float) -> str:
+    return f"{rate / 1e3:.1f}k"
+
+
+def verdict(value: float, goal: float) -> str:
+    return f"{value:.2f} (goal >= {goal:g}: {'met' if value >= goal else 'NOT met'})"
+
+
+def speed_tables(lander: dict, box2d: float, gymenv: tuple[float, float]) -> str:
+    header = ["env", "rollout", "Collector", "ceiling (d)", "rollout / ceiling"]
+    header += ["Collector / ceiling", "rollout / Box2D"]
+    rows = [
+        [f"LanderEnv N={n}", k(r), k(c), k(cap), f"{r / cap:.0%}", f"{c / cap:.0%}"]
+        + [f"{r / box2d:.2f}x"]
+        for n, (r, c, cap) in lander.items()
+    ]
+    rows.append(["Gymnasium LunarLander-v3, Python loop", k(box2d), "", "", "", "", "1.00x"])
+    rows.append(
+        ["TorchRL GymEnv(LunarLander-v3)", k(gymenv[0]), k(gymenv[1]), "", "", ""]
+        + [f"{gymenv[0] / box2d:.2f}x"]
+    )
+    (r256, c256, cap), (r1, c1, _) = lander[256], lander[1]
+    goals = [
+        ["N=256 / ceiling", verdict(r256 / cap, GOAL_CEILING), verdict(c256 / cap, GOAL_CEILING)],
+        [
+            "N=256 / Box2D loop",
+            verdict(r256 / box2d, GOAL_BOX2D),
+            verdict(c256 / box2d, GOAL_BOX2D),
+        ],
+        [
+            "N=1 / TorchRL GymEnv",
+            verdict(r1 / gymenv[0], GOAL_GYMENV),
+            verdict(c1 / gymenv[1], GOAL_GYMENV),
+        ],
+    ]
+    return "\n\n".join(
+        [markdown_table(header, rows), markdown_table(["goal", "rollout", "Collector"], goals)]
+    )
+
+
+def main() -> None:
+    torch.set_num_threads(1)
+    load_start = os.getloadavg()[0]
+    episode_steps = round(random_episode_length())
+    lander = {}
+    for n in BATCH_SIZES:
+        rate_rollout = rollout_rate(LanderEnv(n, seed=0), ROLLOUT_FRAMES[n])
+        rate_collector = collector_rate(lambda n=n: LanderEnv(n, seed=0), n)
+        lander[n] = (rate_rollout, rate_collector, ceiling_rate(n))
+    box2d = box2d_loop_rate()
+    gymenv = (
+        rollout_rate(GymEnv("LunarLander-v3"), ROLLOUT_FRAMES[1]),
+        collector_rate(lambda: GymEnv("LunarLander-v3"), 1),
+    )
+    load_end = os.getloadavg()[0]
+    body = "\n\n".join(
+        [
+            "Random-policy env steps per second (best of 3), land task, discrete actions, "
+            f"`torch.set_num_threads(1)`. Load average {load_start:.2f} before and "
+            f"{load_end:.2f} after these figures (2 cores: above about 0.5, something else ran).",
+            speed_tables(lander, box2d, gymenv),
+            "Ceiling (d): `LanderPhysics.rollout_open_loop`, the same models and thread pool; one "
+            "`mujoco.rollout` call per round steps all landers 16 control steps (32 physics "
+            "steps) of random controls, open-loop, from the states of a running random-policy "
+            "batch, so that flight and ground contact mix as in the env; env steps = physics "
+            f"steps / frame skip (2). Random-policy episodes last {episode_steps} steps on "
+            "average.",
+            "### Timestep (why 0.01 s, 2 physics steps per control step)",
+            timestep_study(episode_steps),
+            "### Terrain representation (one thread, 64 landers)",
+            terrain_study(),
+            "### Threads for small batches (LanderBatch, numpy loop, steps/s)",
+            threads_study(),
+        ]
+    )
+    print(body)
+    write_section("lander_env", body, command=COMMAND)
+
+
+if __name__ == "__main__":
+    main()
