@@ -14,11 +14,11 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
-from .core import LanderBatch, StepResult
+from .core import LanderBatch
 from .render import LanderRenderer, make_renderer
 
 #: Extra per-lander entries of every step (besides observation, reward and the done flags).
-INFO_NAMES = ("success", "fuel_used", "reward_components")
+INFO_NAMES = ("success", "reward_components")
 
 
 class LanderEnv(EnvBase):
@@ -60,12 +60,14 @@ class LanderEnv(EnvBase):
     (``max_steps``, outside the physics) and ``"done"``, bool [N, 1]. ``"success"`` bool [N, 1] is
     True on the step that ends a successful episode (land: at rest between the flags; direct
     landing: the paper's soft touchdown; stable control: upright and slow at the time limit).
-    ``"fuel_used"`` float32 [N, 1]: seconds of full main-engine burn so far this episode.
+    :attr:`fuel_used` (numpy, [N]): seconds of full main-engine burn so far in each episode.
 
     ## Arguments
     ``num_envs`` (1), ``task`` ("land"), ``continuous`` (False), ``seed`` (None: random),
     ``device`` ("cpu"; data are produced on the CPU and moved), ``num_threads`` (None: one per
-    core from 16 landers up, else the calling thread), and the task's options: ``max_steps``,
+    core from 16 landers up, else the calling thread), ``info`` (True; False leaves ``"success"``
+    and ``"reward_components"`` out of the specs and the data: TorchRL handles 7 leaves fewer per
+    step, which is faster, see bench/results.md), and the task's options: ``max_steps``,
     ``gravity``, ``enable_wind``, ``wind_power``, ``turbulence_power``, ``fuel_capacity`` and, for
     the paper's tasks, ``delta_reward``. Bad values raise a one-line ``ValueError``.
     """
@@ -80,9 +82,13 @@ class LanderEnv(EnvBase):
         seed: int | None = None,
         device: Any = "cpu",
         num_threads: int | None = None,
+        info: bool = True,
         **task_options: Any,
     ) -> None:
+        if not isinstance(info, bool):
+            raise ValueError(f"info={info!r} is not allowed: expected True or False")
         self.batch = LanderBatch(num_envs, task, continuous, seed, num_threads, **task_options)
+        self.info = info
         super().__init__(device=device, batch_size=torch.Size([num_envs]))
         self.task_name = task
         self.continuous = continuous
@@ -93,17 +99,17 @@ class LanderEnv(EnvBase):
         n = num_envs
         flag = Categorical(2, shape=(n, 1), dtype=torch.bool, device=self.device)
         scalar = Unbounded(shape=(n, 1), dtype=torch.float32, device=self.device)
-        self.observation_spec = Composite(
-            observation=Unbounded(
+        observations = {
+            "observation": Unbounded(
                 shape=(n, spec_task.observation_dim), dtype=torch.float32, device=self.device
-            ),
-            success=flag.clone(),
-            fuel_used=scalar.clone(),
-            reward_components=Composite(
+            )
+        }
+        if info:
+            observations["success"] = flag.clone()
+            observations["reward_components"] = Composite(
                 {name: scalar.clone() for name in spec_task.component_names}, shape=(n,)
-            ),
-            shape=(n,),
-        )
+            )
+        self.observation_spec = Composite(observations, shape=(n,))
         if continuous:
             self.action_spec = Bounded(
                 -1.0, 1.0, shape=(n, 2), dtype=torch.float32, device=self.device
@@ -116,8 +122,9 @@ class LanderEnv(EnvBase):
         self.done_spec = Composite(
             done=flag.clone(), terminated=flag.clone(), truncated=flag.clone(), shape=(n,)
         )
+        self._cpu = torch.device("cpu")
+        self._on_cpu = self.device == self._cpu
         self._false = torch.zeros((n, 1), dtype=torch.bool)
-        self._zero = torch.zeros((n, 1), dtype=torch.float32)
 
     # ------------------------------------------------------------------ EnvBase
     def _set_seed(self, seed: int | None) -> None:
@@ -131,47 +138,54 @@ class LanderEnv(EnvBase):
                 index = mask.reshape(-1).nonzero().reshape(-1).cpu().numpy()
         observation = self.batch.reset(index)
         n = self.batch.num_envs
-        components = {name: self._zero.clone() for name in self.component_names}
-        out = TensorDict(
-            {
-                "observation": torch.from_numpy(observation),
-                "done": self._false.clone(),
-                "terminated": self._false.clone(),
-                "truncated": self._false.clone(),
-                "success": self._false.clone(),
-                "fuel_used": torch.from_numpy(self.batch.fuel_used.astype(np.float32)[:, None]),
-                "reward_components": TensorDict(components, batch_size=[n]),
-            },
-            batch_size=[n],
-        )
-        return out.to(self.device) if self.device != torch.device("cpu") else out
+        false = self._false
+        entries = {
+            "observation": torch.from_numpy(observation),
+            "done": false.clone(),
+            "terminated": false.clone(),
+            "truncated": false.clone(),
+        }
+        if self.info:
+            entries["success"] = false.clone()
+            zeros = torch.zeros((n, len(self.component_names)), dtype=torch.float32)
+            entries["reward_components"] = self._components(zeros)
+        return self._tensordict(entries)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict.get("action")
         result = self.batch.step(action.detach().cpu().numpy())
-        out = self._pack(result)
-        return out.to(self.device) if self.device != torch.device("cpu") else out
-
-    def _pack(self, result: StepResult) -> TensorDict:
-        n = self.batch.num_envs
-        terminated = torch.from_numpy(result.terminated[:, None])
-        truncated = torch.from_numpy(result.truncated[:, None])
-        components = {
-            name: torch.from_numpy(value[:, None]) for name, value in result.components.items()
+        terminated = torch.from_numpy(result.terminated).unsqueeze(-1)
+        truncated = torch.from_numpy(result.truncated).unsqueeze(-1)
+        entries = {
+            "observation": torch.from_numpy(result.observation),
+            "reward": torch.from_numpy(result.reward).unsqueeze(-1),
+            "done": terminated | truncated,
+            "terminated": terminated,
+            "truncated": truncated,
         }
-        return TensorDict(
-            {
-                "observation": torch.from_numpy(result.observation),
-                "reward": torch.from_numpy(result.reward[:, None]),
-                "done": terminated | truncated,
-                "terminated": terminated,
-                "truncated": truncated,
-                "success": torch.from_numpy(result.success[:, None]),
-                "fuel_used": torch.from_numpy(result.fuel_used[:, None]),
-                "reward_components": TensorDict(components, batch_size=[n]),
-            },
-            batch_size=[n],
+        if self.info:
+            entries["success"] = torch.from_numpy(result.success).unsqueeze(-1)
+            entries["reward_components"] = self._components(torch.from_numpy(result.components))
+        return self._tensordict(entries)
+
+    def _components(self, components: torch.Tensor) -> TensorDict:
+        """The (N, C) component columns as a nested TensorDict of (N, 1) entries."""
+        columns = components.split(1, dim=1)
+        return TensorDict._new_unsafe(
+            dict(zip(self.component_names, columns)), batch_size=self.batch_size, device=self._cpu
         )
+
+    def _tensordict(self, entries: dict[str, Any]) -> TensorDict:
+        # TensorDict._new_unsafe skips validation (TorchRL's own wrappers do the same): every
+        # entry here is built with the right shape. Tensors share the numpy buffers, which the
+        # simulator never writes again.
+        out = TensorDict._new_unsafe(entries, batch_size=self.batch_size, device=self._cpu)
+        return out if self._on_cpu else out.to(self.device)
+
+    @property
+    def fuel_used(self) -> np.ndarray:
+        """Seconds of full main-engine burn so far in each lander's episode (N,)."""
+        return self.batch.fuel_used.copy()
 
     # ------------------------------------------------------------------ extras
     def render(self, index: int = 0) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""The student paper's two tasks, ``direct_landing`` and ``stable_control`` (../shared/seeds/001).
+"""What the student paper's two tasks share (../shared/seeds/001): scene, actions, inputs.
 
 The paper's lander lives in a 500 x 500 px scene with gravity 50 px/s^2, runs at 20 fps, turns
 at most 10 deg/s and accelerates at most 100 px/s^2, with six actions (neutral, accelerate, left,
@@ -21,7 +21,7 @@ import numpy as np
 
 from . import options as opt
 from . import terrain
-from .task_base import SIDE_FUEL_RATIO, Commands, LanderState, LanderTask, Outcome
+from .task_base import MAIN, NUM_COMMANDS, RATE, SIDE_FUEL_RATIO, LanderState, LanderTask
 
 SCENE_PX = 500.0
 UNITS_PER_PX = terrain.SCENE_WIDTH / SCENE_PX
@@ -61,6 +61,10 @@ STABLE_START_X = (225.0, 275.0)
 STABLE_START_Y = (225.0, 275.0)
 START_SPEED = 20.0  # |vx|, |vy| up to this (direct landing); half of it for stable control
 START_TILT = np.deg2rad(5.0)
+#: Bounds of the observation entries (for Gymnasium's Box): 1000 px/s, 10^4 px/s^2 (touchdown
+#: jolts), 100 times the turn-rate limit (tumbling after a contact), the unit heading vector, and
+#: twice the scene for positions (a terminal step can end a little outside it).
+OBSERVATION_BOUND = np.array([10, 10, 100, 100, 100, 1, 1, 2, 2, 2, 2], dtype=np.float32)
 PAPER_OBSERVATIONS = (
     "vx",
     "vy",
@@ -80,14 +84,19 @@ class PaperTask(LanderTask):
     """Shared by the paper's tasks: actions, scene mapping, observation, delta rewards."""
 
     control_dt = 1.0 / PAPER_FPS
-    num_actions = 6
     observation_dim = len(PAPER_OBSERVATIONS)
     observation_names = PAPER_OBSERVATIONS
     uneven_terrain = False
     engine_dispersion = False
-    #: neutral, accelerate, left, right, left+accelerate, right+accelerate
-    MAIN_TABLE = np.array([0.0, 1.0, 0.0, 0.0, 1.0, 1.0])
-    TURN_TABLE = np.array([0.0, 0.0, 1.0, -1.0, 1.0, -1.0])
+    action_names = ("neutral", "accelerate", "left", "right", "left_accelerate", "right_accelerate")
+    #: Discrete action -> commands (main, left engine, right engine, turn rate): left turns
+    #: counter-clockwise at the rate limit, right clockwise; the side engines stay off.
+    action_table = np.array(
+        [
+            [main, 0.0, 0.0, turn * ROTATION_RATE_LIMIT]
+            for main, turn in ((0, 0), (1, 0), (0, 1), (0, -1), (1, 1), (1, -1))
+        ]
+    )
     start_x: tuple[float, float]
     start_y: tuple[float, float]
     start_speed: float
@@ -109,19 +118,16 @@ class PaperTask(LanderTask):
         values["gravity"] = self.gravity_px
         return values
 
-    def _discrete_commands(self, action: np.ndarray) -> Commands:
-        zero = np.zeros(self.num_envs)
-        rate = self.TURN_TABLE[action] * ROTATION_RATE_LIMIT
-        return Commands(main=self.MAIN_TABLE[action], side=zero, rate=rate)
-
-    def _continuous_commands(self, action: np.ndarray) -> Commands:
+    def _continuous_commands(self, action: np.ndarray) -> np.ndarray:
         # a0 > 0: throttle a0 (0..100 px/s^2); a1 > 0 turns right (clockwise) like land's a1.
-        main = np.clip(action[:, 0], 0.0, 1.0)
-        rate = -action[:, 1] * ROTATION_RATE_LIMIT
-        return Commands(main=main, side=np.zeros(self.num_envs), rate=rate)
+        commands = np.zeros((self.num_envs, NUM_COMMANDS))
+        commands[:, MAIN] = np.clip(action[:, 0], 0.0, 1.0)
+        commands[:, RATE] = -action[:, 1] * ROTATION_RATE_LIMIT
+        return commands
 
-    def fuel_rate(self, commands: Commands) -> np.ndarray:
-        return commands.main + SIDE_FUEL_RATIO * np.abs(commands.rate) / ROTATION_RATE_LIMIT
+    def fuel_rate(self, commands: np.ndarray) -> np.ndarray:
+        turning = np.abs(commands[:, RATE]) / ROTATION_RATE_LIMIT
+        return commands[:, MAIN] + SIDE_FUEL_RATIO * turning
 
     def bind(self, total_mass: float) -> dict[str, float]:
         self.total_mass = total_mass
@@ -145,12 +151,13 @@ class PaperTask(LanderTask):
     @staticmethod
     def scene_position(state: LanderState) -> tuple[np.ndarray, np.ndarray]:
         """The hull's (x, y) in the paper's px: x from the left edge, y above the ground."""
-        return (state.x + terrain.SCENE_WIDTH / 2) / UNITS_PER_PX, state.z / UNITS_PER_PX
+        x_px = (state.qpos[:, 0] + terrain.SCENE_WIDTH / 2) / UNITS_PER_PX
+        return x_px, state.qpos[:, 1] / UNITS_PER_PX
 
     @staticmethod
     def heading(state: LanderState) -> tuple[np.ndarray, np.ndarray]:
         """(cos theta, sin theta) of the heading theta = 90 deg + tilt, from the horizontal."""
-        return -np.sin(state.angle), np.cos(state.angle)
+        return -np.sin(state.qpos[:, 2]), np.cos(state.qpos[:, 2])
 
     @staticmethod
     def heading_ok(cos_heading: np.ndarray, sin_heading: np.ndarray) -> np.ndarray:
@@ -160,17 +167,16 @@ class PaperTask(LanderTask):
         """The paper's inputs, normalized (see the module docstring and PAPER_OBSERVATIONS)."""
         x_px, y_px = self.scene_position(state)
         cos_h, sin_h = self.heading(state)
-        obs = np.empty((state.x.shape[0], self.observation_dim), dtype=np.float32)
-        obs[:, 0] = state.vx / UNITS_PER_PX / SPEED_SCALE
-        obs[:, 1] = state.vz / UNITS_PER_PX / SPEED_SCALE
+        obs = np.empty((state.qpos.shape[0], self.observation_dim), dtype=np.float32)
+        velocity = state.qvel[:, :2]
+        obs[:, 0:2] = velocity / (UNITS_PER_PX * SPEED_SCALE)
         if free_fall:  # a new episode: no thrust yet, the lander accelerates at gravity
             obs[:, 2] = 0.0
             obs[:, 3] = self.gravity_px / ACCELERATION_SCALE
         else:  # mean acceleration over the last step
             scale = 1.0 / (self.control_dt * UNITS_PER_PX * ACCELERATION_SCALE)
-            obs[:, 2] = (state.vx - state.prev_vx) * scale
-            obs[:, 3] = (state.vz - state.prev_vz) * scale
-        obs[:, 4] = state.omega / ROTATION_RATE_LIMIT
+            obs[:, 2:4] = (velocity - state.prev_velocity) * scale
+        obs[:, 4] = state.qvel[:, 2] / ROTATION_RATE_LIMIT
         obs[:, 5] = cos_h
         obs[:, 6] = sin_h
         obs[:, 7] = x_px / SCENE_PX
@@ -187,160 +193,16 @@ class PaperTask(LanderTask):
         self._previous[index] = self.paper_reward(state)
         return self.observe(state, free_fall=True)
 
-    def _components(self, state: LanderState) -> dict[str, np.ndarray]:
+    def _components(self, state: LanderState) -> np.ndarray:
         reward = self.paper_reward(state)
         value = reward - self._previous if self.delta_reward else reward
         self._previous = reward
-        return {name: value[:, k].astype(np.float32) for k, name in enumerate(self.component_names)}
+        return value.astype(np.float32)
 
     def observation_bounds(self) -> np.ndarray:
-        # Speeds and accelerations are unbounded in principle; the rest lie in [-1, 1] or [0, 1]
-        # while the lander is in the scene.
-        bound = np.ones(self.observation_dim, dtype=np.float32)
-        bound[:5] = np.inf
-        return bound
+        return OBSERVATION_BOUND
 
 
-def _log_inverse(value: np.ndarray, floor: float) -> np.ndarray:
+def log_inverse(value: np.ndarray, floor: float) -> np.ndarray:
     """log(1 / value) guarded against log(0): values under ``floor`` count as ``floor``."""
     return -np.log(np.maximum(np.abs(value), floor))
-
-
-class DirectLandingTask(PaperTask):
-    """The paper's direct landing: come down softly, upright, on the flat ground.
-
-    ## Action Space
-    ``Discrete(6)``: 0 neutral, 1 accelerate (main engine, 100 px/s^2), 2 left (turn
-    counter-clockwise at 10 deg/s), 3 right (clockwise), 4 left+accelerate, 5 right+accelerate.
-    With ``continuous=True``, ``Box(-1, 1, (2,))``: main throttle ``max(a0, 0)`` and turn rate
-    ``-a1 * 10 deg/s`` (a1 > 0 turns right, as in ``land``).
-
-    ## Observation Space
-    11 floats, the paper's inputs: vx, vy (px/s / 100), ax, ay (px/s^2 / 100, the mean over the last
-    step; gravity at the start), angular velocity / (10 deg/s), cos theta, sin theta (heading from
-    the horizontal, upright = 90 deg), x, y, x' = 500 - x, y' = 500 - y (px / 500; y is the hull's
-    height above the ground).
-
-    ## Rewards
-    The paper's R = 0.5 log(1/dist) + 3 sin(theta) + log(1/|vy|) as components ``distance``
-    (dist: height of the feet above the ground, px), ``heading`` and ``vertical_speed`` (px/s);
-    distances under 1 px and speeds under 1 px/s count as 1. With ``delta_reward=True`` each
-    component is R_t - R_(t-1) (the paper's "delta of rewards").
-
-    ## Starting State
-    x in [100, 400] px, y in [350, 450] px, |vx|, |vy| <= 20 px/s, tilt within 5 deg, not turning
-    (the paper's "more stable initial state").
-
-    ## Episode End
-    Terminated at touchdown (a leg or the hull touches the ground) or on leaving the scene (x
-    outside [0, 500] px or y above 500 px); truncated at ``max_steps``. Success: touchdown on the
-    legs with |vx|, |vy| <= 30 px/s (the velocity at the start of the touchdown step) and
-    |cos theta| <= 0.2 with sin theta > 0.
-
-    ## Arguments
-    ``max_steps`` (600 = 30 s), ``gravity`` (-50 px/s^2, in (-100, 0)), ``delta_reward`` (False),
-    ``enable_wind`` (False), ``wind_power`` (3 N), ``turbulence_power`` (0.3 N m),
-    ``fuel_capacity`` (None: unlimited; else seconds of full main-engine burn).
-    """
-
-    name = "direct_landing"
-    component_names = ("distance", "heading", "vertical_speed")
-    defaults = {
-        "max_steps": 600,
-        "gravity": GRAVITY_PX,
-        "delta_reward": False,
-        "enable_wind": False,
-        "wind_power": PAPER_WIND_POWER,
-        "turbulence_power": PAPER_TURBULENCE_POWER,
-        "fuel_capacity": None,
-    }
-    start_x, start_y, start_speed = DIRECT_START_X, DIRECT_START_Y, START_SPEED
-
-    def paper_reward(self, state: LanderState) -> np.ndarray:
-        _, sin_h = self.heading(state)
-        return np.stack(
-            [
-                DISTANCE_WEIGHT * _log_inverse(state.feet_bottom / UNITS_PER_PX, MIN_DISTANCE_PX),
-                HEADING_WEIGHT * sin_h,
-                _log_inverse(state.vz / UNITS_PER_PX, MIN_SPEED_PX),
-            ],
-            axis=1,
-        )
-
-    def step(
-        self, state: LanderState, commands: Commands, at_time_limit: np.ndarray
-    ) -> tuple[np.ndarray, Outcome]:
-        obs = self.observe(state)
-        x_px, y_px = self.scene_position(state)
-        touchdown = state.left_contact | state.right_contact | state.hull_contact
-        left_scene = (x_px < 0.0) | (x_px > SCENE_PX) | (y_px > SCENE_PX)
-        cos_h, sin_h = self.heading(state)
-        soft = (np.abs(state.prev_vx) <= SUCCESS_SPEED_PX * UNITS_PER_PX) & (
-            np.abs(state.prev_vz) <= SUCCESS_SPEED_PX * UNITS_PER_PX
-        )
-        success = touchdown & ~state.hull_contact & soft & self.heading_ok(cos_h, sin_h)
-        outcome = Outcome(self._components(state), touchdown | left_scene, success)
-        return obs, outcome
-
-
-class StableControlTask(PaperTask):
-    """The paper's stable control: hover in the scene, upright and slow, until the time limit.
-
-    ## Action Space
-    As :class:`DirectLandingTask`.
-
-    ## Observation Space
-    As :class:`DirectLandingTask`.
-
-    ## Rewards
-    The paper's R = -k + 3 sin(theta) + log(1/|vy|) with k = max{x, y, x', y'} / 10 - 25 (px;
-    x' = 500 - x, y' = 500 - y, so k is 0 at the centre and 25 at an edge), as components
-    ``boundary`` (-k), ``heading`` and ``vertical_speed``; speeds under 1 px/s count as 1.
-    ``delta_reward=True`` gives R_t - R_(t-1) per component.
-
-    ## Starting State
-    Near the centre: x, y in [225, 275] px, |vx|, |vy| <= 10 px/s, tilt within 5 deg.
-
-    ## Episode End
-    Terminated when the lander touches a boundary (the hull leaves [0, 500] px in x or y, or any
-    part touches the ground) or runs out of fuel; truncated at ``max_steps``. Success: reaching the
-    time limit in the scene, upright (|cos theta| <= 0.2, sin theta > 0) and slow (|vx|, |vy| <=
-    30 px/s).
-
-    ## Arguments
-    As :class:`DirectLandingTask`, except ``fuel_capacity`` (20 s of full main-engine burn: the
-    paper ends an episode when the fuel runs out; hovering burns about 0.5 s per second).
-    """
-
-    name = "stable_control"
-    component_names = ("boundary", "heading", "vertical_speed")
-    defaults = {**DirectLandingTask.defaults, "fuel_capacity": 20.0}
-    start_x, start_y, start_speed = STABLE_START_X, STABLE_START_Y, START_SPEED / 2
-
-    def paper_reward(self, state: LanderState) -> np.ndarray:
-        x_px, y_px = self.scene_position(state)
-        farthest = np.maximum.reduce([x_px, y_px, SCENE_PX - x_px, SCENE_PX - y_px])
-        _, sin_h = self.heading(state)
-        return np.stack(
-            [
-                -(farthest / BOUNDARY_DIVISOR - BOUNDARY_OFFSET),
-                HEADING_WEIGHT * sin_h,
-                _log_inverse(state.vz / UNITS_PER_PX, MIN_SPEED_PX),
-            ],
-            axis=1,
-        )
-
-    def step(
-        self, state: LanderState, commands: Commands, at_time_limit: np.ndarray
-    ) -> tuple[np.ndarray, Outcome]:
-        obs = self.observe(state)
-        x_px, y_px = self.scene_position(state)
-        inside = (x_px > 0.0) & (x_px < SCENE_PX) & (y_px > 0.0) & (y_px < SCENE_PX)
-        grounded = state.left_contact | state.right_contact | state.hull_contact
-        terminated = ~inside | grounded
-        cos_h, sin_h = self.heading(state)
-        slow = (np.abs(state.vx) <= SUCCESS_SPEED_PX * UNITS_PER_PX) & (
-            np.abs(state.vz) <= SUCCESS_SPEED_PX * UNITS_PER_PX
-        )
-        success = at_time_limit & ~terminated & slow & self.heading_ok(cos_h, sin_h)
-        return obs, Outcome(self._components(state), terminated, success)
