@@ -1,6 +1,7 @@
 """The `rlpipe` command: train, eval, list (Hydra configs underneath).
 
     rlpipe train [experiment=NAME] [key=value ...]     a run from configs/experiment/NAME.yaml
+    rlpipe train -m key=a,b [key=value ...]            a sweep: one run per combination
     rlpipe train resume=RUN_DIR [key=value ...]        continue a run from its last checkpoint
     rlpipe eval RUN_DIR [episodes=N] [video=K]         evaluate a run's latest checkpoint
     rlpipe list                                        experiments, environments, algorithms
@@ -59,6 +60,10 @@ def _train(args: list[str]) -> int:
     from rlpipe import session
     from rlpipe.config import compose_run
 
+    if args and args[0] in ("-m", "--multirun"):
+        from rlpipe.sweep import run_sweep
+
+        return run_sweep(_overrides(args[1:]))
     overrides = _overrides(args)
     resume = [o.split("=", 1)[1] for o in overrides if o.split("=", 1)[0] == "resume"]
     if resume:

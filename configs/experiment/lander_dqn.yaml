@@ -1,0 +1,37 @@
+# @package _global_
+# DQN on the MuJoCo lander (land): greedy mean >= 200 and >= 95% landed over 100 episodes.
+defaults:
+  - override /env: lander
+  - override /algo: dqn
+env:
+  num_envs: 16
+algo:
+  hidden: [128, 128]
+  gamma: 0.99
+  lr: 1.0e-3
+  batch_size: 128
+  buffer_size: 100000
+  n_step: 3
+  updates_per_batch: 32
+  target_update: soft
+  tau: 0.005
+  epsilon_start: 1.0
+  epsilon_end: 0.05
+  epsilon_anneal_frames: 50000
+  compile: true
+collector:
+  total_frames: 600000
+  frames_per_batch: 128
+  init_random_frames: 5000
+eval:
+  episodes: 100
+  num_envs: 100
+  every_frames: 20000
+  goal_return: 200.0
+  goal_success_rate: 0.95
+  stop_at_goal: true
+  video_episodes: 2
+checkpoint:
+  every_frames: 50000
+logger:
+  every_frames: 10000
