@@ -270,6 +270,13 @@ def speed_tables(lander: dict, box2d: float, gymenv: tuple[float, float]) -> str
         [f"LanderEnv N={n}", k(r), k(c), k(cap), f"{r / cap:.0%}", f"{c / cap:.0%}"]
         + [f"{r / box2d:.2f}x"]
         for n, (r, c, cap) in lander.items()
+        if isinstance(n, int)
+    ]
+    rows += [
+        [f"LanderEnv N={n[0]}, info=False", k(r), k(c), k(cap), f"{r / cap:.0%}", f"{c / cap:.0%}"]
+        + [f"{r / box2d:.2f}x"]
+        for n, (r, c, cap) in lander.items()
+        if not isinstance(n, int)
     ]
     rows.append(["Gymnasium LunarLander-v3, Python loop", k(box2d), "", "", "", "", "1.00x"])
     rows.append(
@@ -304,6 +311,10 @@ def main() -> None:
         rate_rollout = rollout_rate(LanderEnv(n, seed=0), ROLLOUT_FRAMES[n])
         rate_collector = collector_rate(lambda n=n: LanderEnv(n, seed=0), n)
         lander[n] = (rate_rollout, rate_collector, ceiling_rate(n))
+    for n in (1, 256):  # without the info entries (success, reward components)
+        rate_rollout = rollout_rate(LanderEnv(n, seed=0, info=False), ROLLOUT_FRAMES[n])
+        rate_collector = collector_rate(lambda n=n: LanderEnv(n, seed=0, info=False), n)
+        lander[(n, "lean")] = (rate_rollout, rate_collector, lander[n][2])
     box2d = box2d_loop_rate()
     gymenv = (
         rollout_rate(GymEnv("LunarLander-v3"), ROLLOUT_FRAMES[1]),

@@ -85,8 +85,10 @@ def test_reward_is_the_sum_of_its_components(task):
 
 def test_same_seed_same_trajectory():
     runs = []
-    for _ in range(2):
-        env = LanderEnv(num_envs=4, seed=7)
+    for by_constructor in (True, False):
+        env = LanderEnv(num_envs=4, seed=7) if by_constructor else LanderEnv(num_envs=4)
+        if not by_constructor:
+            env.set_seed(7)  # the same as seeding at construction
         runs.append(env.rollout(200, random_policy(env, 11), break_when_any_done=False))
     assert torch.equal(runs[0]["next", "observation"], runs[1]["next", "observation"])
     assert torch.equal(runs[0]["next", "reward"], runs[1]["next", "reward"])
