@@ -69,7 +69,7 @@ def train(session) -> dict:
             ("log", cfg.logger.every_frames),
         )
     }
-    tick, tick_frames, reached = time.perf_counter(), frames, False
+    tick, tick_frames, reached, last_eval = time.perf_counter(), frames, False, None
 
     def step(sample) -> None:
         window.add(update(sample, loss_fn, optim, params, algo.max_grad_norm))
@@ -114,6 +114,7 @@ def train(session) -> dict:
             with session.evaluating():
                 stats = run_episodes(eval_env, actor, cfg.eval.episodes)
             reached |= session.record_eval(stats.summary(), frames)
+            last_eval = (frames, stats)
         if frames >= nxt["save"]:
             nxt["save"] = _next(frames, cfg.checkpoint.every_frames)
             session.save(
@@ -145,7 +146,7 @@ def _final(session, cfg, actor, eval_env, frames, progress) -> dict:
         "train/updates": progress["updates"],
         "train/episodes": progress["episodes"],
     }
-    fps = getattr(eval_env, "render_fps", 50)
+    fps = round(1.0 / eval_env.batch.task.control_dt) if render else 0
     for i, clip in enumerate(final.frames):
         path = save_video(clip, session.run.videos / f"final-{i}.mp4", fps=fps)
         session.tracker.wandb.log_video(f"eval/video_{i}", str(path), frames)

@@ -8,7 +8,7 @@ env:
 algo:
   hidden: [128, 128]
   gamma: 0.99
-  lr: 1.0e-3
+  lr: 5.0e-4
   batch_size: 128
   buffer_size: 100000
   n_step: 3
@@ -16,7 +16,7 @@ algo:
   target_update: soft
   tau: 0.005
   epsilon_start: 1.0
-  epsilon_end: 0.05
+  epsilon_end: 0.01
   epsilon_anneal_frames: 50000
   compile: true
 collector:

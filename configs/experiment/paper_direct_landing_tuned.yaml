@@ -1,0 +1,36 @@
+# @package _global_
+# rlpipe's own DQN on the paper's direct landing: goal >= 95% successful landings.
+defaults:
+  - override /env: lander
+  - override /algo: dqn
+env:
+  task: direct_landing
+  num_envs: 16
+algo:
+  hidden: [128, 128]
+  gamma: 0.99
+  lr: 5.0e-4
+  batch_size: 128
+  buffer_size: 100000
+  n_step: 3
+  updates_per_batch: 16
+  tau: 0.005
+  epsilon_start: 1.0
+  epsilon_end: 0.01
+  epsilon_anneal_frames: 30000
+  compile: true
+collector:
+  total_frames: 300000
+  frames_per_batch: 64
+  init_random_frames: 2000
+eval:
+  episodes: 100
+  num_envs: 100
+  every_frames: 10000
+  goal_success_rate: 0.95
+  stop_at_goal: true
+  video_episodes: 2
+checkpoint:
+  every_frames: 50000
+logger:
+  every_frames: 5000
