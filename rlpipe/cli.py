@@ -26,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
         return _dispatch(argv)
     except RlpipeError as err:
         print(f"rlpipe: error: {err}", file=sys.stderr)
-        return 2
+        return getattr(err, "exit_code", 2)
     except KeyboardInterrupt:
         print("rlpipe: interrupted", file=sys.stderr)
         return 130

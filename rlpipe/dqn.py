@@ -17,18 +17,45 @@ from tensordict.nn import TensorDictSequential
 from torchrl.envs import RewardSum, TransformedEnv
 
 from rlpipe import components, make
+from rlpipe.config import RlpipeError
 from rlpipe.dqn_parts import EpisodeStacks, Window, finite_q_table
 from rlpipe.evaluate import run_episodes, save_video
 
 
-def update(batch, loss_fn, optim, params, max_grad_norm) -> dict[str, torch.Tensor]:
-    """One gradient step on a mini-batch (the loss writes the new TD errors into ``batch``)."""
+class NonFiniteError(RlpipeError):
+    """The loss or the gradient became NaN or infinite (a failure of the run, not of its input:
+    exit code 1)."""
+
+    exit_code = 1
+
+
+def update(
+    batch, loss_fn, optim, params, max_grad_norm, skip_nonfinite: bool = False
+) -> dict[str, torch.Tensor]:
+    """One gradient step on a mini-batch (the loss writes the new TD errors into ``batch``).
+
+    A non-finite loss or gradient norm is never applied: the batch is skipped when
+    ``skip_nonfinite``, else NonFiniteError stops the run (its last checkpoint stays good)."""
     value = loss_fn(batch)
     optim.zero_grad(set_to_none=True)
     value.backward()
     norm = torch.nn.utils.clip_grad_norm_(params, max_grad_norm or float("inf"))
+    if not (torch.isfinite(value) and torch.isfinite(norm)):
+        if not skip_nonfinite:
+            bad = "loss/td" if not torch.isfinite(value) else "train/grad_norm"
+            raise NonFiniteError(
+                f"{bad} is {float((value if bad == 'loss/td' else norm).detach())}; "
+                "allowed: finite values (lower algo.lr, set "
+                "algo.max_grad_norm, or algo.on_nonfinite=skip)"
+            )
+        optim.zero_grad(set_to_none=True)
+        return {"train/skipped_batches": torch.tensor(1.0)}
     optim.step()
-    return {"loss/td": value.detach(), "train/grad_norm": norm.detach()}
+    return {
+        "loss/td": value.detach(),
+        "train/grad_norm": norm.detach(),
+        "train/skipped_batches": torch.tensor(0.0),
+    }
 
 
 def train(session) -> dict:
@@ -72,7 +99,20 @@ def train(session) -> dict:
     tick, tick_frames, reached, last_eval = time.perf_counter(), frames, False, None
 
     def step(sample) -> None:
-        window.add(update(sample, loss_fn, optim, params, algo.max_grad_norm))
+        try:
+            out = update(
+                sample,
+                loss_fn,
+                optim,
+                params,
+                algo.max_grad_norm,
+                skip_nonfinite=algo.on_nonfinite == "skip",
+            )
+        except NonFiniteError as err:
+            raise NonFiniteError(f"at frame {frames}: {err}") from None
+        window.add(out)
+        if out["train/skipped_batches"] > 0:
+            return
         if algo.prioritized:
             replay.update_tensordict_priority(sample)
         target.step()

@@ -41,14 +41,23 @@ def run_sweep(overrides: list[str]) -> int:
     stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     root = Path(given[-1]) if given else RUNS_ROOT / f"{name}-sweep-{stamp}"
     if root.exists() and any(root.iterdir()):
-        raise RlpipeError(f"run_dir={str(root)!r} already holds files; allowed: a new or "
-                          "empty folder for the sweep")
+        raise RlpipeError(
+            f"run_dir={str(root)!r} already holds files; allowed: a new or "
+            "empty folder for the sweep"
+        )
     groups = [o.split("=", 1)[1] for o in overrides if o.startswith("logger.wandb.group=")]
     group = groups[-1] if groups else root.name
     root.mkdir(parents=True, exist_ok=True)
-    write_json(root / "sweep.json", {"experiment": name, "group": group,
-                                     "jobs": [{"run_dir": str(root / str(i)), "overrides": job}
-                                              for i, job in enumerate(jobs)]})
+    write_json(
+        root / "sweep.json",
+        {
+            "experiment": name,
+            "group": group,
+            "jobs": [
+                {"run_dir": str(root / str(i)), "overrides": job} for i, job in enumerate(jobs)
+            ],
+        },
+    )
     codes = []
     for i, job in enumerate(jobs):
         print(f"[sweep {i + 1}/{len(jobs)}] {' '.join(job)}", flush=True)

@@ -15,7 +15,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from rlpipe.config import LoggerConfig
+from rlpipe.config import LoggerConfig, RlpipeError
 from rlpipe.fileio import atomic_open
 from rlpipe.runs import RunFolder
 
@@ -49,8 +49,14 @@ class MetricsCSV:
             self.columns += new
             self._rewrite()
             return
-        with open(self.path, "a", newline="") as handle:
-            csv.DictWriter(handle, self.columns).writerow(row)
+        try:
+            with open(self.path, "a", newline="") as handle:
+                csv.DictWriter(handle, self.columns).writerow(row)
+        except OSError as err:
+            raise RlpipeError(
+                f"cannot write {self.path}: {err.strerror}; allowed: a writable "
+                "run folder with free space"
+            ) from None
 
     def _rewrite(self) -> None:
         with atomic_open(self.path, "w") as handle:
@@ -67,29 +73,25 @@ class WandbRun:
         if cfg.wandb.mode == "disabled":
             return
         meta = run.meta()
-        try:
-            import wandb
-
-            settings = wandb.Settings(
-                silent=True, console="off", x_disable_stats=True, init_timeout=60
-            )
-            self.run = wandb.init(
-                mode=cfg.wandb.mode,
-                dir=str(run.path),
-                project=cfg.wandb.project,
-                entity=cfg.wandb.entity,
-                group=cfg.wandb.group or experiment,
-                tags=list(cfg.wandb.tags),
-                name=run.path.name,
-                config=config,
-                id=meta.get("wandb_id"),
-                resume="allow",
-                settings=settings,
-            )
-            if meta.get("wandb_id") != self.run.id:
-                run.update_meta(wandb_id=self.run.id)
-        except Exception as err:  # noqa: BLE001 - any W&B failure must not stop training
-            self._fail(err)
+        kwargs = dict(
+            dir=str(run.path),
+            project=cfg.wandb.project,
+            entity=cfg.wandb.entity,
+            group=cfg.wandb.group or experiment,
+            tags=list(cfg.wandb.tags),
+            name=run.path.name,
+            config=config,
+            id=meta.get("wandb_id"),
+            resume="allow",
+        )
+        for mode in dict.fromkeys([cfg.wandb.mode, "offline"]):  # online falls back to offline
+            try:
+                self.run = _wandb_init(mode, kwargs)
+                break
+            except Exception as err:  # noqa: BLE001 - any W&B failure must not stop training
+                warnings.warn(f"W&B {mode} run could not start ({err})", stacklevel=2)
+        if self.run is not None and meta.get("wandb_id") != self.run.id:
+            run.update_meta(wandb_id=self.run.id)
 
     def log(self, metrics: dict[str, float], step: int) -> None:
         if self.run is not None:
@@ -118,6 +120,19 @@ class WandbRun:
     def _fail(self, err: Exception) -> None:
         warnings.warn(f"W&B disabled for the rest of this run: {err}", stacklevel=3)
         self.run = None
+
+
+WANDB_INIT_TIMEOUT = 30.0
+"""Seconds W&B may take to start a run before rlpipe goes on without it (or offline)."""
+
+
+def _wandb_init(mode: str, kwargs: dict[str, Any]):
+    import wandb
+
+    settings = wandb.Settings(
+        silent=True, console="off", x_disable_stats=True, init_timeout=WANDB_INIT_TIMEOUT
+    )
+    return wandb.init(mode=mode, settings=settings, **kwargs)
 
 
 class Tracker:

@@ -6,6 +6,10 @@ defaults:
 env:
   task: direct_landing
   num_envs: 16
+  options:
+    # The plain reward pays every step near the ground, so hovering beats touching down; the
+    # paper's deltas telescope to R(touchdown) - R(start), which pays for a soft landing.
+    delta_reward: true
 algo:
   hidden: [128, 128]
   gamma: 0.99

@@ -178,6 +178,9 @@ class DQNConfig(Schema):
     """replay: mini-batches sampled from the replay buffer after every collected batch;
     episode_end: the paper's scheme, each finished episode's transitions are trained on once,
     newest first (popped from a stack), in mini-batches of batch_size, then dropped."""
+    on_nonfinite: str = opt("stop", one_of("stop", "skip"))
+    """A NaN or infinite loss or gradient: stop the run (the last checkpoint stays good) or skip
+    the batch (counted in train/skipped_batches)."""
     compile: bool = False
     """torch.compile the loss (about 2.5x faster updates on this CPU; ~30 s to compile)."""
 
