@@ -2,7 +2,7 @@
 # default experiment. `rlpipe train experiment=NAME key=value ...` picks and overrides.
 defaults:
   - run_schema
-  - env: mars_rover
-  - algo: value_iteration
+  - env: lander
+  - algo: dqn
   - _self_
-  - experiment: mars_rover_value_iteration
+  - experiment: lander_dqn

@@ -1,0 +1,37 @@
+"""`make bench`: every benchmark, one after the other, each writing its section of results.md.
+
+Run on a quiet machine: the figures are wall-clock ratios measured in the same run.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import time
+
+BENCHMARKS = ["bench.bench_lander_env", "bench.dqn_vs_sb3", "bench.dqn_variants",
+              "bench.pg_learning", "bench.soak"]
+
+
+def main() -> None:
+    only = sys.argv[1:]
+    for name in BENCHMARKS:
+        if only and name.split(".")[-1] not in only:
+            continue
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError:
+            print(f"[bench] {name}: not present, skipped", flush=True)
+            continue
+        start = time.perf_counter()
+        print(f"[bench] {name} ...", flush=True)
+        saved, sys.argv = sys.argv, [name]
+        try:
+            module.main()
+        finally:
+            sys.argv = saved
+        print(f"[bench] {name}: {time.perf_counter() - start:.0f} s", flush=True)
+
+
+if __name__ == "__main__":
+    main()
