@@ -176,6 +176,16 @@ class LanderPhysics:
         if attitude_torque is not None:
             base.actuator_forcerange[attitude] = (-attitude_torque, attitude_torque)
         self.models = [copy.copy(base) for _ in range(self.num_envs)]
+        # Views of each model's terrain rows (the boxes have consecutive ids): a reset writes
+        # through them without looking the arrays up again.
+        first = int(self.terrain_geoms[0])
+        rows = slice(first, first + len(self.terrain_geoms))
+        if not np.array_equal(self.terrain_geoms, np.arange(rows.start, rows.stop)):
+            raise ValueError("lander.xml must declare terrain_0 ... terrain_7 one after another")
+        self._terrain_views = [
+            (model.geom_pos[rows], model.geom_quat[rows], model.geom_size[rows])
+            for model in self.models
+        ]
 
     def _init_feet(self, model: mujoco.MjModel) -> None:
         """Planar geometry of the legs, read from the model, for :meth:`feet`."""
@@ -230,12 +240,11 @@ class LanderPhysics:
         """Give landers ``index`` the grounds of vertex ``heights`` (k, 11), see :mod:`.terrain`."""
         self.terrain_heights[index] = heights
         pos, quat, size = terrain.segment_boxes(heights)
-        geoms = self.terrain_geoms
         for k, i in enumerate(index):
-            model = self.models[i]
-            model.geom_pos[geoms] = pos[k]
-            model.geom_quat[geoms] = quat[k]
-            model.geom_size[geoms] = size[k]
+            model_pos, model_quat, model_size = self._terrain_views[i]
+            model_pos[:] = pos[k]
+            model_quat[:] = quat[k]
+            model_size[:] = size[k]
 
     # ------------------------------------------------------------------ stepping
     def step(self, ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
