@@ -65,7 +65,7 @@ class LanderEnv(EnvBase):
     ## Arguments
     ``num_envs`` (1), ``task`` ("land"), ``continuous`` (False), ``seed`` (None: random),
     ``device`` ("cpu"; data are produced on the CPU and moved), ``num_threads`` (None: one per
-    core from 16 landers up, else the calling thread), ``info`` (True; False leaves ``"success"``
+    core from 64 landers up, else the calling thread), ``info`` (True; False leaves ``"success"``
     and ``"reward_components"`` out of the specs and the data: TorchRL handles 7 leaves fewer per
     step, which is faster, see bench/results.md), and the task's options: ``max_steps``,
     ``gravity``, ``enable_wind``, ``wind_power``, ``turbulence_power``, ``fuel_capacity`` and, for

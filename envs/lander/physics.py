@@ -25,9 +25,10 @@ MODEL_PATH = Path(__file__).with_name("lander.xml")
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 #: The rollout's per-step input: actuator controls only (the terrain lives in each model).
 CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL
-#: Below this many landers the pool's hand-off costs more than a second thread gains
-#: (measured by bench/bench_lander_env.py): step on the calling thread.
-MIN_LANDERS_PER_THREAD = 8
+#: Landers per pool thread: below 2 x 32 the hand-off to the pool (and, on a shared machine, waiting
+#: for the second core) costs more than a second thread gains, so small batches step on the
+#: calling thread (bench/bench_lander_env.py, "Threads for small batches").
+MIN_LANDERS_PER_THREAD = 32
 #: Actuators, in the order of lander.xml's <actuator> block.
 ACTUATORS = (
     "main_engine",
