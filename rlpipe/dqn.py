@@ -135,6 +135,7 @@ def train(session) -> dict:
                     progress["debt"] -= 1.0
                     step(replay.sample())
         _step_exploration(algo, explore, replay, batch.numel(), frames, cfg, progress)
+        _step_schedules(algo, optim, frames, cfg)
         if frames >= nxt["log"]:
             nxt["log"] = _next(frames, cfg.logger.every_frames)
             now = time.perf_counter()
@@ -229,6 +230,14 @@ def _restore(saved, actor, loss, optim, explore, replay, progress, window) -> No
     window.recent.extend(saved["recent_returns"])
     if "replay" in saved:
         replay.load_state_dict(saved["replay"])
+
+
+def _step_schedules(algo, optim, frames, cfg) -> None:
+    """Learning rate annealed linearly from lr to lr_end over the run (if lr_end is set)."""
+    if algo.lr_end is not None:
+        fraction = min(frames / cfg.collector.total_frames, 1.0)
+        for group in optim.param_groups:
+            group["lr"] = algo.lr + fraction * (algo.lr_end - algo.lr)
 
 
 def _step_exploration(algo, explore, replay, batch_frames, frames, cfg, progress) -> None:

@@ -140,6 +140,8 @@ class DQNConfig(Schema):
     """Optimizer."""
     lr: float = opt(6.3e-4, gt(0.0))
     """Learning rate."""
+    lr_end: float | None = opt(None, optional(gt(0.0)))
+    """Learning rate at collector.total_frames, reached linearly from lr; null: constant lr."""
     weight_decay: float = opt(0.0, ge(0.0))
     """Weight decay (adamw, adadelta)."""
     max_grad_norm: float | None = opt(10.0, optional(gt(0.0)))
