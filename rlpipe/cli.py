@@ -1,9 +1,10 @@
-"""The `rlpipe` command: train, eval, list (Hydra configs underneath).
+"""The `rlpipe` command: train, eval, report, list (Hydra configs underneath).
 
     rlpipe train [experiment=NAME] [key=value ...]     a run from configs/experiment/NAME.yaml
     rlpipe train -m key=a,b [key=value ...]            a sweep: one run per combination
     rlpipe train resume=RUN_DIR [key=value ...]        continue a run from its last checkpoint
     rlpipe eval RUN_DIR [episodes=N] [video=K]         evaluate a run's latest checkpoint
+    rlpipe report RUN_DIR [RUN_DIR ...] [out=FOLDER]   plots and report.md of runs and sweeps
     rlpipe list                                        experiments, environments, algorithms
 
 A bad config or bad input ends with one line on stderr naming what is wrong and what is
@@ -43,7 +44,9 @@ def _dispatch(argv: list[str]) -> int:
         return _eval(rest)
     if command == "list":
         return _list()
-    raise RlpipeError(f"unknown command {command!r}; allowed: train, eval, list")
+    if command == "report":
+        return _report(rest)
+    raise RlpipeError(f"unknown command {command!r}; allowed: train, eval, report, list")
 
 
 def _overrides(args: list[str]) -> list[str]:
@@ -96,6 +99,29 @@ def _eval(args: list[str]) -> int:
     result = evaluate_run(args[0], **options)
     for key, value in result.items():
         print(f"{key:24s} {value}")
+    return 0
+
+
+def _report(args: list[str]) -> int:
+    from rlpipe.report import DEFAULT_LANDINGS, write_report
+
+    folders = [a for a in args if "=" not in a]
+    options = {"out": None, "episodes": DEFAULT_LANDINGS}
+    for item in args:
+        if "=" not in item:
+            continue
+        key, value = item.split("=", 1)
+        if key not in options:
+            raise RlpipeError(f"{key}={value!r} is not a report option; allowed: out, episodes")
+        if key == "episodes" and not (value.isdigit() and int(value) >= 1):
+            raise RlpipeError(f"episodes={value!r} is not allowed; allowed: an integer >= 1")
+        options[key] = int(value) if key == "episodes" else value
+    if not folders:
+        raise RlpipeError(
+            "rlpipe report needs a run folder; allowed: rlpipe report RUN_DIR [RUN_DIR ...] "
+            "[out=FOLDER] [episodes=N]"
+        )
+    print(f"report: {write_report(folders, **options)}")
     return 0
 
 

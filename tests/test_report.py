@@ -1,0 +1,229 @@
+"""`rlpipe report` on real tiny runs: the files it must write, a sweep's mean-and-band against
+hand-made metrics, the W&B fallback, and bad input (one line, exit 2, nothing written)."""
+
+from __future__ import annotations
+
+import csv
+import re
+import shutil
+import statistics
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.image import imread
+
+from conftest import cli, rlpipe
+from rlpipe.envs import CartoonWalker
+from rlpipe.envs.cartoon_walker import transitions
+from rlpipe.plots_finite import greedy_path
+from rlpipe.run_data import load_run, mean_band
+
+QUIET = ["logger.wandb.mode=disabled"]
+LANDER_TINY = [
+    "experiment=lander_dqn",
+    "collector.total_frames=2000",
+    "collector.init_random_frames=500",
+    "algo.updates_per_batch=1",
+    "algo.compile=false",
+    "eval.episodes=3",
+    "eval.num_envs=3",
+    "eval.every_frames=1000",
+    "eval.video_episodes=1",
+    "logger.every_frames=500",
+]
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory) -> Path:
+    """Tiny real runs: a lander DQN run (with its W&B offline files), finite-world runs, and a
+    sweep of three seeds."""
+    root = tmp_path_factory.mktemp("report_runs")
+    assert cli("train", *LANDER_TINY, f"run_dir={root / 'lander'}") == 0
+    for name in ("gridworld_value_iteration", "walker_policy_iteration", "mars_rover_dqn"):
+        extra = ["collector.total_frames=1000"] if name == "mars_rover_dqn" else []
+        assert cli("train", f"experiment={name}", f"run_dir={root / name}", *QUIET, *extra) == 0
+    sweep = [
+        "experiment=mars_rover_q_learning",
+        "seed=0,1,2",
+        "collector.total_frames=1500",
+        "logger.every_frames=500",
+        *QUIET,
+    ]
+    assert cli("train", "-m", *sweep, f"run_dir={root / 'sweep'}") == 0
+    return root
+
+
+def _images(report_md: Path) -> list[Path]:
+    names = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report_md.read_text())
+    return [report_md.parent / name for name in names]
+
+
+def _curves(path: Path) -> list[dict]:
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_lander_report_writes_curves_landings_and_frames(runs, capsys):
+    run = runs / "lander"
+    assert cli("report", str(run), "episodes=4") == 0
+    report = run / "report" / "report.md"
+    assert str(report) in capsys.readouterr().out
+    names = {p.name for p in _images(report)}
+    for expected in ("eval_return", "success_rate", "loss", "epsilon", "fps", "g0_landings"):
+        assert f"{expected}.png" in names, expected
+    assert "g0_frames.png" in names
+    for image in _images(report):
+        pixels = imread(image)
+        assert pixels.ndim == 3 and min(pixels.shape[:2]) > 50, image
+    text = report.read_text()
+    assert "4 greedy landings" in text and "touched down" in text
+    # A single run: its curve is its own metrics, with no band.
+    data = load_run(run)
+    logged = data.curve("eval/mean_return")
+    rows = [r for r in _curves(run / "report" / "curves.csv") if r["metric"] == "eval/mean_return"]
+    assert [float(r["step"]) for r in rows] == logged[0].tolist()
+    assert [float(r["mean"]) for r in rows] == pytest.approx(logged[1].tolist())
+    assert all(r["low"] == r["mean"] == r["high"] and r["runs"] == "1" for r in rows)
+
+
+@pytest.mark.parametrize(
+    "name", ["gridworld_value_iteration", "walker_policy_iteration", "mars_rover_dqn"]
+)
+def test_finite_report_draws_the_tables_on_the_world(runs, name):
+    run = runs / name
+    assert cli("report", str(run)) == 0
+    report = run / "report" / "report.md"
+    names = {p.name for p in _images(report)}
+    assert {"g0_q_table.png", "g0_policy.png", "eval_return.png"} <= names
+    assert all(p.is_file() for p in _images(report))
+    summary = load_run(run).summary
+    values = np.max(np.array(summary["result/Q"], dtype=float), axis=1)
+    table = report.read_text().split("```")[1]
+    for value in values:
+        assert f"{value:.2f}" in table
+
+
+def test_walker_gait_follows_the_policy_round_a_closed_cycle(runs):
+    policy = load_run(runs / "walker_policy_iteration").summary["result/policy"]
+    way_in, cycle = greedy_path(CartoonWalker(), policy)
+    trans = transitions()
+    path = [*way_in, *cycle, cycle[0]]
+    assert len(cycle) == len(set(cycle)) >= 2
+    for state, following in zip(path, path[1:]):
+        assert trans[state][policy[state]] == following
+
+
+def test_sweep_curve_is_the_mean_and_band_of_its_runs(runs, tmp_path):
+    sweep = tmp_path / "sweep"
+    shutil.copytree(runs / "sweep", sweep)
+    # Hand-made metrics: run 2 skips step 200 (interpolated there) and runs on to 400
+    # (outside the common range); eval values only on some rows.
+    made = {
+        "0": [(100, 1.0, ""), (200, 2.0, 10.0), (300, 4.0, "")],
+        "1": [(100, 3.0, 20.0), (200, 5.0, ""), (300, 5.0, 30.0)],
+        "2": [(100, 2.0, 15.0), (300, 9.0, 40.0), (400, 7.0, "")],
+    }
+    for run, rows in made.items():
+        with open(sweep / run / "metrics.csv", "w", newline="") as handle:
+            writer = csv.writer(handle)
+            writer.writerow(["step", "train/episode_return", "eval/mean_return"])
+            writer.writerows(rows)
+    assert cli("report", str(sweep)) == 0
+    curves = _curves(sweep / "report" / "curves.csv")
+    train = [r for r in curves if r["metric"] == "train/episode_return"]
+    by_step = {
+        100: [1.0, 3.0, 2.0],
+        200: [2.0, 5.0, (2.0 + 9.0) / 2],
+        300: [4.0, 5.0, 9.0],
+    }
+    assert [float(r["step"]) for r in train] == list(by_step)
+    for row, values in zip(train, by_step.values()):
+        mean, sd = statistics.mean(values), statistics.stdev(values)
+        assert float(row["mean"]) == pytest.approx(mean)
+        assert float(row["low"]) == pytest.approx(mean - sd)
+        assert float(row["high"]) == pytest.approx(mean + sd)
+        assert row["runs"] == "3" and row["group"] == "mars_rover_q_learning"
+    evals = [r for r in curves if r["metric"] == "eval/mean_return"]
+    # Eval rows: run 0 has one value (step 200), so the common range is that step alone, where
+    # run 1 is interpolated between 20 (100) and 30 (300) and run 2 between 15 and 40.
+    assert [float(r["step"]) for r in evals] == [200.0]
+    values = [10.0, 25.0, 27.5]
+    assert float(evals[0]["mean"]) == pytest.approx(statistics.mean(values))
+    assert float(evals[0]["high"]) == pytest.approx(
+        statistics.mean(values) + statistics.stdev(values)
+    )
+
+
+def test_mean_band_of_one_curve_has_no_spread():
+    band = mean_band([(np.array([1, 2, 3]), np.array([5.0, np.nan, 7.0]))])
+    assert band.steps.tolist() == [1, 3] and band.runs == 1
+    assert band.low.tolist() == band.mean.tolist() == band.high.tolist() == [5.0, 7.0]
+
+
+def test_curves_come_from_the_wandb_files_without_metrics_csv(runs, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(runs / "lander", copy, ignore=shutil.ignore_patterns("report"))
+    (copy / "metrics.csv").unlink()
+    original, fallback = load_run(runs / "lander"), load_run(copy)
+    assert fallback.source == "wandb"
+    for column in ("loss/td", "eval/mean_return", "train/epsilon"):
+        steps, values = original.curve(column)
+        got_steps, got = fallback.curve(column)
+        assert got_steps.tolist() == steps.tolist()
+        assert got == pytest.approx(values)
+
+
+def test_a_report_that_fails_midway_leaves_nothing(runs, tmp_path, capsys):
+    broken = tmp_path / "broken"
+    shutil.copytree(runs / "lander", broken, ignore=shutil.ignore_patterns("report", "wandb"))
+    (checkpoint,) = (broken / "checkpoints").iterdir()
+    checkpoint.write_bytes(checkpoint.read_bytes()[:100])  # truncated
+    assert cli("report", str(broken)) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "unreadable" in err[0]
+    assert sorted(p.name for p in broken.iterdir()) == sorted(
+        p.name for p in (runs / "lander").iterdir() if p.name not in ("report", "wandb")
+    )
+
+
+BAD = [
+    # (arguments, words the one error line must contain); {run} is a real run folder
+    (["/no/such/run"], ["/no/such/run", "does not exist", "run or sweep folder"]),
+    (["{empty}"], ["not a run folder", "config.yaml", "sweep.json"]),
+    (["{run}/checkpoints"], ["not a run folder"]),
+    (["{run}", "{run}"], ["2 run folders", "out=FOLDER"]),
+    (["{run}", "colour=red"], ["colour", "out, episodes"]),
+    (["{run}", "episodes=0"], ["episodes", "'0'", ">= 1"]),
+    (["{run}", "out={file}"], ["is a file", "folder"]),
+    ([], ["needs a run folder", "RUN_DIR"]),
+]
+
+
+@pytest.mark.parametrize(("args", "words"), BAD, ids=[" ".join(a) or "none" for a, _ in BAD])
+def test_bad_report_input_is_one_clear_line(args, words, runs, tmp_path, capsys):
+    empty, file = tmp_path / "empty", tmp_path / "file.txt"
+    empty.mkdir()
+    file.write_text("not a folder")
+    run = runs / "gridworld_value_iteration"
+    shutil.rmtree(run / "report", ignore_errors=True)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    args = [a.format(run=run, empty=empty, file=file) for a in args]
+    assert cli("report", *args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert err[0].startswith("rlpipe: error: ")
+    for word in words:
+        assert word in err[0], (word, err[0])
+    assert not (run / "report").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    assert file.read_text() == "not a folder" and not any(empty.iterdir())
+
+
+def test_real_process_exit_code_and_no_traceback(tmp_path):
+    """The console script itself: exit status 2, one line, no traceback, nothing written."""
+    result = rlpipe("report", "no_such_run", cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0, result.stderr
+    assert result.stderr.startswith("rlpipe: error: ") and "no_such_run" in result.stderr
+    assert list(tmp_path.iterdir()) == []
