@@ -150,17 +150,9 @@ def draw_panel(
     return bands
 
 
-def draw_learning_curves(
-    groups: Sequence[Group], panels: Sequence[Panel] = PANELS, xlabel: str = "frames"
-) -> Figure:
-    """All panels that have data, side by side in one figure (for notebooks)."""
-    shown = [p for p in panels if panel_columns(p, groups)]
-    figure, axes = new_figure(
-        4.2 * max(len(shown), 1), 3.4, ncols=max(len(shown), 1), squeeze=False
-    )
-    for ax, panel in zip(axes[0], shown):
-        draw_panel(ax, panel, groups, xlabel)
-    return figure
+def panel(name: str) -> Panel:
+    """The panel called ``name`` (see PANELS)."""
+    return next(p for p in PANELS if p.name == name)
 
 
 def step_label(groups: Sequence[Group]) -> str:

@@ -101,7 +101,7 @@ def draw_rover(ax: Axes, mdp, V: np.ndarray, policy) -> None:
     rewards = mdp.expected_reward[:, 0]
     n = mdp.n_states
     image = ax.imshow(V[None, :], cmap=CMAP, extent=(-0.5, n - 0.5, 0.5, -0.5))
-    ax.figure.colorbar(image, ax=ax, shrink=0.6, orientation="horizontal", pad=0.25)
+    ax.figure.colorbar(image, ax=ax, shrink=0.9, aspect=10)
     for s in range(n):
         ax.text(s, -0.2, f"V={V[s]:.3g}", ha="center", va="center", fontsize=8, color="w")
         ax.text(s, 0.75, f"R={rewards[s]:.3g}", ha="center", va="center", fontsize=8)
@@ -174,3 +174,28 @@ def draw_walker(ax: Axes, mdp, V: np.ndarray, policy) -> None:
     ax.set_ylabel("left leg")
     gait = " ".join(str(s) for s in cycle)
     ax.set_title(f"gait {gait} (red: a forward stroke)", fontsize=9)
+
+
+def draw_parameter_sweep(
+    ax_values: Axes, ax_policy: Axes, mdp, xs, values, policies, xlabel: str
+) -> None:
+    """How the optimal values (left) and greedy actions (right) of the non-terminal states move
+    with a parameter: ``values`` and ``policies`` are [len(xs), S], one row per value of x."""
+    values, policies = np.asarray(values), np.asarray(policies)
+    states = np.flatnonzero(~mdp.terminal)
+    for s in states:
+        ax_values.plot(xs, values[:, s], marker="o", label=f"state {mdp.state_labels[s]}")
+    ax_values.set_xlabel(xlabel)
+    ax_values.set_ylabel("V*(s)")
+    ax_values.legend(fontsize="small")
+    ax_values.grid(alpha=0.3)
+    shown = policies[:, states].T
+    ax_policy.imshow(shown, cmap="coolwarm", aspect="auto", vmin=0, vmax=mdp.n_actions - 1)
+    for i in range(len(xs)):
+        for row, s in enumerate(states):
+            label = mdp.action_labels[policies[i, s]]
+            ax_policy.text(i, row, label, ha="center", va="center", fontsize=8)
+    ax_policy.set_xticks(range(len(xs)), [f"{x:g}" for x in xs])
+    ax_policy.set_yticks(range(len(states)), [f"state {mdp.state_labels[s]}" for s in states])
+    ax_policy.set_xlabel(xlabel)
+    ax_policy.set_title("greedy action")
