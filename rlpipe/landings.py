@@ -9,15 +9,15 @@ Gymnasium's normalization, in model units with height above the pad; the paper's
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import torch
+from tensordict import TensorDictBase
 
-from rlpipe.envs.lander import land, paper
-
-MAIN = 0
-"""Column of the main-engine throttle in a lander task's command array."""
+from rlpipe.envs.lander import LanderEnv, land, paper
+from rlpipe.envs.lander.task_base import MAIN
 
 
 @dataclass(frozen=True)
@@ -143,7 +143,9 @@ class Landing:
 
 
 @torch.no_grad()
-def record_landings(env, policy, episodes: int | None = None) -> list[Landing]:
+def record_landings(
+    env: LanderEnv, policy: Callable[[TensorDictBase], TensorDictBase]
+) -> list[Landing]:
     """Play one greedy episode on each lander of ``env`` (a ``LanderEnv``) and record it.
     Finished landers are reset and their further steps ignored, as in ``rlpipe.evaluate``."""
     task = env.batch.task
@@ -175,7 +177,7 @@ def record_landings(env, policy, episodes: int | None = None) -> list[Landing]:
             break
         td = td_next
     landings = []
-    for i in range(n if episodes is None else min(episodes, n)):
+    for i in range(n):
         T = length[i]
         landings.append(
             Landing(

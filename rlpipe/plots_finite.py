@@ -7,11 +7,13 @@ tables, whoever computed them: a run's summary.json, or ``rlpipe.tabular`` in a 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.patches import FancyArrowPatch, Rectangle
 
-from rlpipe.envs import CartoonWalker, GridWorld, MarsRover
+from rlpipe.envs import CartoonWalker, FiniteMDP, GridWorld, MarsRover
 from rlpipe.envs.cartoon_walker import BAD_STATES
 
 GRID_ARROWS = {0: (0.0, -0.32), 1: (0.32, 0.0), 2: (0.0, 0.32), 3: (-0.32, 0.0)}
@@ -21,7 +23,7 @@ TIE_TOLERANCE = 1e-9
 CMAP = "viridis"
 
 
-def as_q_array(Q) -> np.ndarray:
+def as_q_array(Q: Sequence[Sequence[float | None]]) -> np.ndarray:
     """A Q-table from summary.json (None for a masked action) as floats with -inf."""
     return np.array([[-np.inf if q is None else q for q in row] for row in Q], dtype=float)
 
@@ -32,7 +34,7 @@ def best_actions(Q: np.ndarray) -> list[np.ndarray]:
     return [np.flatnonzero(row >= b - TIE_TOLERANCE) for row, b in zip(Q, best)]
 
 
-def draw_q_table(ax: Axes, mdp, Q: np.ndarray, title: str = "Q(s, a)") -> None:
+def draw_q_table(ax: Axes, mdp: FiniteMDP, Q: np.ndarray, title: str = "Q(s, a)") -> None:
     """The Q-table as a heatmap, actions as rows and states as columns (the lecture's layout),
     each cell printed; masked actions grey; the greedy action of each state outlined."""
     Q = np.asarray(Q, dtype=float)
@@ -56,7 +58,13 @@ def draw_q_table(ax: Axes, mdp, Q: np.ndarray, title: str = "Q(s, a)") -> None:
     ax.set_title(title + " (red: greedy)")
 
 
-def draw_policy(ax: Axes, mdp, V: np.ndarray, Q: np.ndarray | None = None, policy=None) -> None:
+def draw_policy(
+    ax: Axes,
+    mdp: FiniteMDP,
+    V: np.ndarray,
+    Q: np.ndarray | None = None,
+    policy: Sequence[int] | None = None,
+) -> None:
     """The values and the greedy policy on the world's own picture (dispatch by world)."""
     V = np.asarray(V, dtype=float)
     actions = best_actions(np.asarray(Q, float)) if Q is not None else [[a] for a in policy]
@@ -72,7 +80,7 @@ def draw_policy(ax: Axes, mdp, V: np.ndarray, Q: np.ndarray | None = None, polic
         ax.set_title("V(s)")
 
 
-def draw_grid(ax: Axes, mdp, V: np.ndarray, actions) -> None:
+def draw_grid(ax: Axes, mdp: GridWorld, V: np.ndarray, actions: Sequence[Sequence[int]]) -> None:
     """V on the grid with an arrow for every greedy action (ties all drawn), goals marked."""
     rows, cols = mdp.grid_shape
     image = ax.imshow(V.reshape(rows, cols), cmap=CMAP)
@@ -96,7 +104,7 @@ def draw_grid(ax: Axes, mdp, V: np.ndarray, actions) -> None:
     ax.set_title("V(s) and the greedy policy")
 
 
-def draw_rover(ax: Axes, mdp, V: np.ndarray, policy) -> None:
+def draw_rover(ax: Axes, mdp: MarsRover, V: np.ndarray, policy: Sequence[int]) -> None:
     """The rover's line of states: R(s) below, V(s) inside, the greedy move as an arrow."""
     rewards = mdp.expected_reward[:, 0]
     n = mdp.n_states
@@ -121,7 +129,9 @@ def draw_rover(ax: Axes, mdp, V: np.ndarray, policy) -> None:
     ax.set_title("V(s) and the greedy move")
 
 
-def greedy_path(mdp, policy, start: int | None = None) -> tuple[list[int], list[int]]:
+def greedy_path(
+    mdp: FiniteMDP, policy: Sequence[int], start: int | None = None
+) -> tuple[list[int], list[int]]:
     """States visited by the greedy policy from ``start`` (the world's start state by default),
     following each action's most likely successor: (the way in, the cycle it settles into)."""
     state = int(np.argmax(mdp.start)) if start is None else int(start)
@@ -135,7 +145,7 @@ def greedy_path(mdp, policy, start: int | None = None) -> tuple[list[int], list[
     return seen[:first], seen[first:]
 
 
-def draw_walker(ax: Axes, mdp, V: np.ndarray, policy) -> None:
+def draw_walker(ax: Axes, mdp: CartoonWalker, V: np.ndarray, policy: Sequence[int]) -> None:
     """The walker's 16 states (rows: left leg position, columns: right leg) coloured by V, the
     falling states (both legs up) hatched, and the gait: the cycle the greedy policy walks from
     the start (dashed: the way into it)."""
@@ -177,7 +187,13 @@ def draw_walker(ax: Axes, mdp, V: np.ndarray, policy) -> None:
 
 
 def draw_parameter_sweep(
-    ax_values: Axes, ax_policy: Axes, mdp, xs, values, policies, xlabel: str
+    ax_values: Axes,
+    ax_policy: Axes,
+    mdp: FiniteMDP,
+    xs: Sequence[float],
+    values: Sequence[np.ndarray],
+    policies: Sequence[np.ndarray],
+    xlabel: str,
 ) -> None:
     """How the optimal values (left) and greedy actions (right) of the non-terminal states move
     with a parameter: ``values`` and ``policies`` are [len(xs), S], one row per value of x."""

@@ -11,6 +11,7 @@ import numpy as np
 from rlpipe import make, plots
 from rlpipe import plots_finite as finite
 from rlpipe import plots_lander as lander_plots
+from rlpipe.landings import Scene
 from rlpipe.run_data import RunData
 
 STRIP_FRAMES = 6
@@ -105,7 +106,7 @@ def lander(run: RunData, folder: Path, prefix: str, episodes: int) -> list[str]:
     return [*lines, f"Frames of `{shown}`:", "", f"![frames]({prefix}_frames.png)", ""]
 
 
-def success_limits(scene) -> str:
+def success_limits(scene: Scene) -> str:
     """The task's success test at touchdown, in words (see rlpipe.landings.SCENES)."""
     if scene.pad is not None:
         low, high = scene.pad
