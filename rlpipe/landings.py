@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import torch
@@ -101,8 +102,9 @@ class Landing:
     success: bool
     truncated: bool
 
-    @property
+    @cached_property
     def state(self) -> dict[str, np.ndarray]:
+        """The observations decoded (see decode)."""
         return decode(self.task, self.observations)
 
     @property

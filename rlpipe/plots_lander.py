@@ -68,7 +68,7 @@ def draw_paths(ax: Axes, landings: Sequence[Landing]) -> None:
     ax.set_ylim(-0.05 * top, min(top * 1.1, scene.y_top))
     ax.set_xlabel(f"x ({scene.units})")
     ax.set_ylabel(f"height ({scene.units})")
-    ax.set_title(f"{len(landings)} greedy landings")
+    ax.set_title(f"{len(landings)} greedy episodes")
     _outcome_legend(ax, loc="upper right")
 
 

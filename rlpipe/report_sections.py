@@ -12,7 +12,7 @@ from rlpipe import make, plots
 from rlpipe import plots_finite as finite
 from rlpipe import plots_lander as lander_plots
 from rlpipe.landings import Scene
-from rlpipe.run_data import RunData
+from rlpipe.run_data import RunData, evaluation_video
 
 STRIP_FRAMES = 6
 
@@ -75,10 +75,10 @@ def lander(run: RunData, folder: Path, prefix: str, episodes: int) -> list[str]:
         lander_plots.draw_paths(ax, landings)
         plots.save(figure, folder / f"{prefix}_landings.png")
         lines += [
-            f"{len(landings)} greedy landings of the latest checkpoint on the evaluation seeds: "
+            f"{len(landings)} greedy episodes of the latest checkpoint on the evaluation seeds: "
             f"{wins} successful.",
             "",
-            f"![landings]({prefix}_landings.png)",
+            f"![greedy episodes]({prefix}_landings.png)",
             "",
         ]
         scene = SCENES[run.cfg.env.task]
@@ -118,14 +118,3 @@ def success_limits(scene: Scene) -> str:
         f"|vx|, |vy| <= {scene.touchdown_speed:g} {scene.units}/s (dashed box) and a tilt "
         f"within {scene.tilt_limit_deg:.1f} deg of upright (dashed lines)"
     )
-
-
-def evaluation_video(run_dir: Path) -> Path | None:
-    """The run's first final-evaluation video, else its newest one in videos/, else the copy
-    in its W&B files."""
-    if (run_dir / "videos" / "final-0.mp4").is_file():
-        return run_dir / "videos" / "final-0.mp4"
-    found = sorted((run_dir / "videos").glob("*.mp4"), key=lambda p: p.stat().st_mtime)
-    if not found:
-        found = sorted((run_dir / "wandb").glob("offline-run-*/files/media/videos/**/*.mp4"))
-    return found[-1] if found else None

@@ -152,6 +152,17 @@ def read_metrics(run_dir: Path) -> tuple[dict[str, np.ndarray], str]:
     return {"step": np.zeros(0)}, "none"
 
 
+def evaluation_video(run_dir: Path) -> Path | None:
+    """The run's first final-evaluation video, else its newest one in videos/, else the copy
+    in its W&B files."""
+    if (run_dir / "videos" / "final-0.mp4").is_file():
+        return run_dir / "videos" / "final-0.mp4"
+    found = sorted((run_dir / "videos").glob("*.mp4"), key=lambda p: p.stat().st_mtime)
+    if not found:
+        found = sorted((run_dir / "wandb").glob("offline-run-*/files/media/videos/**/*.mp4"))
+    return found[-1] if found else None
+
+
 def wandb_history(offline_run: Path) -> list[dict[str, Any]]:
     """The logged rows of a W&B offline run (``wandb leet inspect --json``, wandb's reader)."""
     exe = Path(sys.executable).with_name("wandb")

@@ -77,7 +77,7 @@ def test_lander_report_writes_curves_landings_and_frames(runs, capsys):
         pixels = imread(image)
         assert pixels.ndim == 3 and min(pixels.shape[:2]) > 50, image
     text = report.read_text()
-    assert "4 greedy landings" in text and "touched down" in text
+    assert "4 greedy episodes" in text and "touched down" in text
     # A single run: its curve is its own metrics, with no band.
     data = load_run(run)
     logged = data.curve("eval/mean_return")
