@@ -199,23 +199,13 @@ def record_landings(
 def run_landings(run_dir: str, episodes: int = 10, seed: int | None = None) -> list[Landing]:
     """Greedy landings of a lander run's latest checkpoint, on the evaluation seeds (as
     `rlpipe eval`: seed + EVAL_SEED_OFFSET unless ``seed`` is given)."""
-    from rlpipe import checkpoint, make
     from rlpipe.config import RlpipeError
-    from rlpipe.runs import RunFolder
-    from rlpipe.session import compose_resume
+    from rlpipe.policies import run_policy
 
-    composed = compose_resume(run_dir, [])
-    cfg = composed.cfg
-    if cfg.env.name != "lander":
-        raise RlpipeError(f"run {run_dir!r} is not a lander run (env {cfg.env.name!r})")
-    latest = checkpoint.latest(RunFolder(run_dir).checkpoints)
-    if latest is None:
-        raise RlpipeError(f"run folder {run_dir!r} has no checkpoint yet")
-    payload = checkpoint.load(latest, composed.experiment)
-    seed = cfg.seed + make.EVAL_SEED_OFFSET if seed is None else seed
-    env = make.make_env(cfg.env, num_envs=episodes, seed=seed)
+    cfg, env, policy = run_policy(run_dir, num_envs=episodes, seed=seed)
     try:
-        policy = make.ALGOS[cfg.algo.name].policy(cfg, payload["state"], env)
+        if cfg.env.name != "lander":
+            raise RlpipeError(f"run {run_dir!r} is not a lander run (env {cfg.env.name!r})")
         return record_landings(env, policy)
     finally:
         env.close()

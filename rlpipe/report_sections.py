@@ -18,45 +18,68 @@ STRIP_FRAMES = 6
 
 
 def finite_world(run: RunData, folder: Path, prefix: str) -> list[str]:
-    """Q-table heatmap (and the DP reference of a DQN run) and the greedy policy on the world,
-    from the tables in summary.json; the tables as text, states numbered as in the texts."""
+    """Q-table heatmap (and the DP reference of a DQN run) and the greedy policy on the world;
+    the tables as text, states numbered as in the texts."""
     from rlpipe.tabular import TabularResult
     from rlpipe.tabular_runs import format_tables
 
-    if "result/Q" not in run.summary:
-        return ["summary.json holds no tables (the run has not finished).", ""]
     mdp = make.finite_world(run.cfg.env)
-    Q = finite.as_q_array(run.summary["result/Q"])
-    V = np.asarray(run.summary.get("result/V", Q.max(axis=1)), dtype=float)
-    policy = np.asarray(run.summary.get("result/policy", Q.argmax(axis=1)), dtype=int)
-    panels = [("Q(s, a)", Q)]
-    if "reference/Q" in run.summary:
-        panels.append(
-            ("dynamic programming's Q(s, a)", finite.as_q_array(run.summary["reference/Q"]))
-        )
-    wide = mdp.n_states > 6
-    figure, axes = plots.new_figure(
-        (7.5 if wide else 5.0) * len(panels), 3.0, ncols=len(panels), squeeze=False
-    )
-    for ax, (title, table) in zip(axes[0], panels):
-        finite.draw_q_table(ax, mdp, table, title)
-    name = f"{prefix}_q_table.png"
-    plots.save(figure, folder / name)
+    found = _tables(run, mdp)
+    if found is None:
+        return ["No tables in summary.json and no checkpoint: the run has not finished.", ""]
+    V, Q, policy, note = found
+    lines = list(note)
+    if Q is not None:
+        panels = [("Q(s, a)", Q)]
+        if "reference/Q" in run.summary:
+            reference = finite.as_q_array(run.summary["reference/Q"])
+            panels.append(("dynamic programming's Q(s, a)", reference))
+        width = 7.5 if mdp.n_states > 6 else 5.0
+        figure, axes = plots.new_figure(width * len(panels), 3.0, ncols=len(panels), squeeze=False)
+        for ax, (title, table) in zip(axes[0], panels):
+            finite.draw_q_table(ax, mdp, table, title)
+        plots.save(figure, folder / f"{prefix}_q_table.png")
+        lines += [f"![Q-table]({prefix}_q_table.png)", ""]
     figure, ax = plots.new_figure(6.0, 2.6 if mdp.n_states <= 6 else 5.0)
-    finite.draw_policy(ax, mdp, V, Q=Q)
-    policy_name = f"{prefix}_policy.png"
-    plots.save(figure, folder / policy_name)
-    text = format_tables(mdp, TabularResult(V, Q, policy, iterations=0), title=run.cfg.algo.name)
-    return [
-        f"![Q-table]({name})",
-        "",
-        f"![values and greedy policy]({policy_name})",
-        "",
-        "```",
-        text,
-        "```",
+    finite.draw_policy(ax, mdp, V, Q=Q, policy=policy)
+    plots.save(figure, folder / f"{prefix}_policy.png")
+    lines += [f"![values and greedy policy]({prefix}_policy.png)", ""]
+    if Q is not None:
+        result = TabularResult(V, Q, policy, iterations=0)
+        lines += ["```", format_tables(mdp, result, title=run.cfg.algo.name), "```", ""]
+    return lines
+
+
+def _tables(
+    run: RunData, mdp
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, list[str]] | None:
+    """(V, Q, policy, note): the run's own tables from summary.json, else those of its latest
+    checkpoint's policy evaluated exactly on the world's model (a policy-gradient run keeps no
+    Q-table; Q is None if that policy's values are infinite); None without either."""
+    from rlpipe import tabular
+    from rlpipe.checkpoint import latest
+    from rlpipe.config import RlpipeError
+    from rlpipe.policies import finite_policy_table
+
+    if "result/Q" in run.summary:
+        Q = finite.as_q_array(run.summary["result/Q"])
+        V = np.asarray(run.summary.get("result/V", Q.max(axis=1)), dtype=float)
+        policy = np.asarray(run.summary.get("result/policy", Q.argmax(axis=1)), dtype=int)
+        return V, Q, policy, []
+    if latest(run.path / "checkpoints") is None:
+        return None
+    policy = finite_policy_table(str(run.path))
+    gamma = getattr(run.cfg.algo, "gamma", 1.0)
+    try:
+        values = tabular.policy_evaluation(mdp, policy, gamma, method="exact")
+    except RlpipeError as err:  # a policy that never ends, undiscounted: no values to show
+        return np.zeros(mdp.n_states), None, policy, [f"The latest checkpoint's policy: {err}.", ""]
+    note = [
+        f"The latest checkpoint's greedy policy, its values computed exactly from the world's "
+        f"model at gamma = {gamma:g} (the run keeps no Q-table).",
         "",
     ]
+    return values.V, values.Q, policy, note
 
 
 def lander(run: RunData, folder: Path, prefix: str, episodes: int) -> list[str]:

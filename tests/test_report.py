@@ -4,6 +4,7 @@ hand-made metrics, the W&B fallback, and bad input (one line, exit 2, nothing wr
 from __future__ import annotations
 
 import csv
+import json
 import re
 import shutil
 import statistics
@@ -102,6 +103,23 @@ def test_finite_report_draws_the_tables_on_the_world(runs, name):
     table = report.read_text().split("```")[1]
     for value in values:
         assert f"{value:.2f}" in table
+
+
+def test_finite_run_without_tables_is_drawn_from_its_checkpoint(runs, tmp_path):
+    """A run that keeps no Q-table (as a policy-gradient run) is drawn from its checkpoint's
+    policy, its values solved from the world's model: for policy iteration's policy they are
+    the values policy iteration itself reached."""
+    copy = tmp_path / "walker"
+    shutil.copytree(runs / "walker_policy_iteration", copy, ignore=shutil.ignore_patterns("report"))
+    summary = json.loads((copy / "summary.json").read_text())
+    kept = {k: v for k, v in summary.items() if not k.startswith("result/")}
+    (copy / "summary.json").write_text(json.dumps(kept))
+    assert cli("report", str(copy)) == 0
+    text = (copy / "report" / "report.md").read_text()
+    assert "latest checkpoint's greedy policy" in text
+    assert (copy / "report" / "g0_policy.png").is_file()
+    row = next(line for line in text.splitlines() if line.startswith("V "))
+    assert [float(v) for v in row.split()[1:]] == pytest.approx(summary["result/V"], abs=0.01)
 
 
 def test_walker_gait_follows_the_policy_round_a_closed_cycle(runs):
