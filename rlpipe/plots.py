@@ -55,6 +55,7 @@ PANELS = (
     ),
     Panel("loss", "Loss", ("loss/",), "loss"),
     Panel("td_error", "Mean TD error", ("train/td_error",), "|TD error|"),
+    Panel("entropy", "Policy entropy", ("train/entropy",), "entropy (nats)"),
     Panel("epsilon", "Exploration (epsilon)", ("train/epsilon",), "epsilon", unit_range=True),
     Panel("fps", "Collection speed", ("time/fps",), "frames per second"),
     Panel("dp_delta", "Largest value change per sweep", ("train/delta",), "max |dV|", log=True),
