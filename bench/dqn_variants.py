@@ -58,20 +58,40 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for i, (name, extra) in enumerate(VARIANTS.items()):
             sweep = Path(tmp) / str(i)
-            subprocess.run([exe, "train", "-m", "experiment=lander_dqn", f"seed={seeds}",
-                            f"collector.total_frames={args.frames}", "eval.stop_at_goal=false",
-                            "eval.every_frames=20000", "eval.video_episodes=0",
-                            "logger.wandb.mode=disabled", "logger.progress=never",
-                            f"run_dir={sweep}", *extra], check=True, capture_output=True)
+            subprocess.run(
+                [
+                    exe,
+                    "train",
+                    "-m",
+                    "experiment=lander_dqn",
+                    f"seed={seeds}",
+                    f"collector.total_frames={args.frames}",
+                    "eval.stop_at_goal=false",
+                    "eval.every_frames=20000",
+                    "eval.video_episodes=0",
+                    "logger.wandb.mode=disabled",
+                    "logger.progress=never",
+                    f"run_dir={sweep}",
+                    *extra,
+                ],
+                check=True,
+                capture_output=True,
+            )
             steps, returns, summaries = curves(sweep)
             mean, std = returns.mean(axis=0), returns.std(axis=0)
             ax.plot(steps, mean, label=name)
             ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
             final = [s["eval/mean_return"] for s in summaries]
             success = [s["eval/success_rate"] for s in summaries]
-            table.append([name, f"{np.mean(final):.1f} +- {np.std(final):.1f}",
-                          f"{np.mean(success):.2f}", f"{returns.max(axis=1).mean():.1f}",
-                          f"{np.mean([s['time/total_s'] for s in summaries]):.0f}"])
+            table.append(
+                [
+                    name,
+                    f"{np.mean(final):.1f} +- {np.std(final):.1f}",
+                    f"{np.mean(success):.2f}",
+                    f"{returns.max(axis=1).mean():.1f}",
+                    f"{np.mean([s['time/total_s'] for s in summaries]):.0f}",
+                ]
+            )
     ax.axhline(200, color="grey", linestyle="--", linewidth=0.8)
     ax.set_xlabel("frames")
     ax.set_ylabel("greedy mean return (100 episodes)")
@@ -80,11 +100,13 @@ def main() -> None:
     fig.tight_layout()
     out = Path(__file__).with_name("dqn_variants.png")
     fig.savefig(out, dpi=120)
-    body = markdown_table(["variant", "final return", "final success", "best eval (mean)",
-                           "run s"], table)
+    body = markdown_table(
+        ["variant", "final return", "final success", "best eval (mean)", "run s"], table
+    )
     body += f"\n\n![variants](dqn_variants.png)\n\n{args.frames} frames per run."
-    write_section("dqn_variants", body, command="make bench (or .venv/bin/python -m "
-                  "bench.dqn_variants)")
+    write_section(
+        "dqn_variants", body, command="make bench (or .venv/bin/python -m bench.dqn_variants)"
+    )
     print(body)
 
 

@@ -28,10 +28,19 @@ GOAL = 200.0
 EVAL_EVERY = 10_000
 EVAL_EPISODES = 100
 SB3_FRAMES = 100_000
-ZOO = dict(learning_rate=6.3e-4, batch_size=128, buffer_size=50_000, learning_starts=0,
-           gamma=0.99, target_update_interval=250, train_freq=4, gradient_steps=-1,
-           exploration_fraction=0.12, exploration_final_eps=0.1,
-           policy_kwargs=dict(net_arch=[256, 256]))
+ZOO = dict(
+    learning_rate=6.3e-4,
+    batch_size=128,
+    buffer_size=50_000,
+    learning_starts=0,
+    gamma=0.99,
+    target_update_interval=250,
+    train_freq=4,
+    gradient_steps=-1,
+    exploration_fraction=0.12,
+    exploration_final_eps=0.1,
+    policy_kwargs=dict(net_arch=[256, 256]),
+)
 
 
 def run_sb3(seed: int) -> dict:
@@ -54,14 +63,18 @@ def run_sb3(seed: int) -> dict:
         def _on_step(self) -> bool:
             if self.num_timesteps % EVAL_EVERY == 0:
                 t0 = time.perf_counter()
-                mean, _ = evaluate_policy(self.model, eval_env, n_eval_episodes=EVAL_EPISODES,
-                                          deterministic=True)
+                mean, _ = evaluate_policy(
+                    self.model, eval_env, n_eval_episodes=EVAL_EPISODES, deterministic=True
+                )
                 self.eval_s += time.perf_counter() - t0
                 result.setdefault("curve", []).append((self.num_timesteps, float(mean)))
                 if mean >= GOAL and result["goal_frames"] is None:
                     total = time.perf_counter() - self.start
-                    result.update(goal_frames=self.num_timesteps, goal_total_s=total,
-                                  goal_train_s=total - self.eval_s)
+                    result.update(
+                        goal_frames=self.num_timesteps,
+                        goal_total_s=total,
+                        goal_train_s=total - self.eval_s,
+                    )
             return True
 
     env = make_vec_env("LunarLander-v3", n_envs=1, seed=seed)
@@ -69,8 +82,12 @@ def run_sb3(seed: int) -> dict:
     callback = Evaluate()
     model.learn(total_timesteps=SB3_FRAMES, callback=callback)
     total = time.perf_counter() - callback.start
-    result.update(total_s=total, train_s=total - callback.eval_s,
-                  final_return=result["curve"][-1][1], frames=SB3_FRAMES)
+    result.update(
+        total_s=total,
+        train_s=total - callback.eval_s,
+        final_return=result["curve"][-1][1],
+        frames=SB3_FRAMES,
+    )
     return result
 
 
@@ -78,15 +95,27 @@ def run_rlpipe(experiment: str, seed: int, extra: list[str]) -> dict:
     """An rlpipe run through its CLI; the figures come from its summary.json."""
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "run"
-        cmd = [str(Path(sys.executable).with_name("rlpipe")), "train", f"experiment={experiment}",
-               f"seed={seed}", f"run_dir={folder}", "logger.wandb.mode=disabled",
-               "logger.progress=never", *extra]
+        cmd = [
+            str(Path(sys.executable).with_name("rlpipe")),
+            "train",
+            f"experiment={experiment}",
+            f"seed={seed}",
+            f"run_dir={folder}",
+            "logger.wandb.mode=disabled",
+            "logger.progress=never",
+            *extra,
+        ]
         subprocess.run(cmd, check=True, capture_output=True)
         s = json.loads((folder / "summary.json").read_text())
-    return {"goal_frames": s.get("goal/frames"), "goal_train_s": s.get("goal/train_seconds"),
-            "goal_total_s": s.get("goal/seconds"), "total_s": s["time/total_s"],
-            "final_return": s["eval/mean_return"], "frames": s["train/frames"],
-            "success_rate": s.get("eval/success_rate")}
+    return {
+        "goal_frames": s.get("goal/frames"),
+        "goal_train_s": s.get("goal/train_seconds"),
+        "goal_total_s": s.get("goal/seconds"),
+        "total_s": s["time/total_s"],
+        "final_return": s["eval/mean_return"],
+        "frames": s["train/frames"],
+        "success_rate": s.get("eval/success_rate"),
+    }
 
 
 def _median(values):
@@ -106,22 +135,48 @@ def main() -> None:
     seeds = range(args.seeds)
     rows, table = {}, []
     box2d = ["eval.every_frames=10000", "eval.stop_at_goal=true"]
-    rows["rlpipe lunarlander_box2d_dqn"] = [run_rlpipe("lunarlander_box2d_dqn", s, box2d)
-                                            for s in seeds]
+    rows["rlpipe lunarlander_box2d_dqn"] = [
+        run_rlpipe("lunarlander_box2d_dqn", s, box2d) for s in seeds
+    ]
     if not args.skip_sb3:
         rows["SB3 DQN (RL Zoo)"] = [run_sb3(s) for s in seeds]
     rows["rlpipe lander_dqn (MuJoCo)"] = [run_rlpipe("lander_dqn", s, []) for s in seeds]
     for name, results in rows.items():
         for seed, r in zip(seeds, results):
-            table.append([name, seed, _fmt(r["goal_frames"]), _fmt(r["goal_train_s"]),
-                          _fmt(r["goal_total_s"]), _fmt(r["total_s"]),
-                          _fmt(r["final_return"], 1)])
-        table.append([f"**{name} median**", "", _fmt(_median([r["goal_frames"] for r in results])),
-                      _fmt(_median([r["goal_train_s"] for r in results])),
-                      _fmt(_median([r["goal_total_s"] for r in results])),
-                      _fmt(_median([r["total_s"] for r in results])), ""])
-    body = markdown_table(["run", "seed", "frames to 200", "train s to 200",
-                           "total s to 200", "run s", "final return"], table)
+            table.append(
+                [
+                    name,
+                    seed,
+                    _fmt(r["goal_frames"]),
+                    _fmt(r["goal_train_s"]),
+                    _fmt(r["goal_total_s"]),
+                    _fmt(r["total_s"]),
+                    _fmt(r["final_return"], 1),
+                ]
+            )
+        table.append(
+            [
+                f"**{name} median**",
+                "",
+                _fmt(_median([r["goal_frames"] for r in results])),
+                _fmt(_median([r["goal_train_s"] for r in results])),
+                _fmt(_median([r["goal_total_s"] for r in results])),
+                _fmt(_median([r["total_s"] for r in results])),
+                "",
+            ]
+        )
+    body = markdown_table(
+        [
+            "run",
+            "seed",
+            "frames to 200",
+            "train s to 200",
+            "total s to 200",
+            "run s",
+            "final return",
+        ],
+        table,
+    )
     sb3 = rows.get("SB3 DQN (RL Zoo)")
     if sb3:
         ours = _median([r["goal_train_s"] for r in rows["rlpipe lunarlander_box2d_dqn"]])
@@ -129,12 +184,15 @@ def main() -> None:
         reference = theirs if theirs is not None else _median([r["train_s"] for r in sb3])
         what = "time to 200" if theirs is not None else "whole 100k-step run (never reached 200)"
         ratio = None if ours is None else ours / reference
-        body += (f"\n\nGoal: rlpipe reaches 200 in at most half of SB3's wall clock. SB3's "
-                 f"median {what}: {reference:.0f} s of training; rlpipe's median time to 200: "
-                 f"{_fmt(ours)} s; ratio {_fmt(ratio, 2)} (goal <= 0.5).")
+        body += (
+            f"\n\nGoal: rlpipe reaches 200 in at most half of SB3's wall clock. SB3's "
+            f"median {what}: {reference:.0f} s of training; rlpipe's median time to 200: "
+            f"{_fmt(ours)} s; ratio {_fmt(ratio, 2)} (goal <= 0.5)."
+        )
     (Path(__file__).with_name("dqn_vs_sb3.json")).write_text(json.dumps(rows, indent=1))
-    write_section("dqn_vs_sb3", body, command="make bench (or .venv/bin/python -m "
-                  "bench.dqn_vs_sb3)")
+    write_section(
+        "dqn_vs_sb3", body, command="make bench (or .venv/bin/python -m bench.dqn_vs_sb3)"
+    )
     print(body)
 
 

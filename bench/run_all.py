@@ -9,8 +9,13 @@ import importlib
 import sys
 import time
 
-BENCHMARKS = ["bench.bench_lander_env", "bench.dqn_vs_sb3", "bench.dqn_variants",
-              "bench.pg_learning", "bench.soak"]
+BENCHMARKS = [
+    "bench.bench_lander_env",
+    "bench.dqn_vs_sb3",
+    "bench.dqn_variants",
+    "bench.pg_learning",
+    "bench.soak",
+]
 
 
 def main() -> None:

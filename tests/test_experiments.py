@@ -30,10 +30,26 @@ VARIANTS = [(name, []) for name in options("experiment")] + [
     ("gridworld_sarsa_lambda", ["algo.trace=replacing"]),
     ("gridworld_policy_evaluation", ["algo.method=exact", "algo.policy=optimal"]),
     ("gridworld_td0", ["algo.policy=optimal"]),
-    ("mars_rover_dqn", ["algo.prioritized=true", "algo.target_update=hard",
-                        "algo.optimizer=adamw", "algo.n_step=3", "algo.dueling=true"]),
-    ("mars_rover_dqn", ["algo.epsilon_schedule=episode", "algo.train_on=episode_end",
-                        "algo.optimizer=adadelta", "algo.loss=l2", "algo.double_dqn=false"]),
+    (
+        "mars_rover_dqn",
+        [
+            "algo.prioritized=true",
+            "algo.target_update=hard",
+            "algo.optimizer=adamw",
+            "algo.n_step=3",
+            "algo.dueling=true",
+        ],
+    ),
+    (
+        "mars_rover_dqn",
+        [
+            "algo.epsilon_schedule=episode",
+            "algo.train_on=episode_end",
+            "algo.optimizer=adadelta",
+            "algo.loss=l2",
+            "algo.double_dqn=false",
+        ],
+    ),
 ]
 DONE: set[int] = set()
 
