@@ -7,9 +7,11 @@ env:
   num_envs: 16
 algo:
   hidden: [128, 128]
+  dueling: true
   gamma: 0.99
   lr: 5.0e-4
-  batch_size: 128
+  lr_end: 5.0e-5
+  batch_size: 256
   buffer_size: 100000
   n_step: 3
   updates_per_batch: 32
