@@ -56,27 +56,30 @@ def best_rate(run: Callable[[], int]) -> float:
     return best
 
 
-def rollout_rate(env, frames: int) -> float:
+def timed(run: Callable[[], int]) -> Callable[[], tuple[int, float]]:
+    """``run`` (returning its frame count) as a workload returning (frames, seconds)."""
+
+    def workload() -> tuple[int, float]:
+        start = time.perf_counter()
+        frames = run()
+        return frames, time.perf_counter() - start
+
+    return workload
+
+
+def rollout_workload(env, frames: int) -> Callable[[], tuple[int, float]]:
     steps = frames // env.batch_size.numel()
-    return best_rate(lambda: env.rollout(steps, break_when_any_done=False).numel())
+    return timed(lambda: env.rollout(steps, break_when_any_done=False).numel())
 
 
-def collector_rate(make_env: Callable[[], object], num_envs: int) -> float:
+def collector_workload(env, num_envs: int) -> Callable[[], tuple[int, float]]:
     frames_per_batch = max(1024, 64 * num_envs)
-    collector = Collector(
-        make_env(), policy=None, frames_per_batch=frames_per_batch, total_frames=-1
-    )
+    collector = Collector(env, policy=None, frames_per_batch=frames_per_batch, total_frames=-1)
     batches = iter(collector)
-
-    def run() -> int:
-        return sum(next(batches).numel() for _ in range(COLLECTOR_BATCHES))
-
-    rate = best_rate(run)
-    collector.shutdown()
-    return rate
+    return timed(lambda: sum(next(batches).numel() for _ in range(COLLECTOR_BATCHES)))
 
 
-def box2d_loop_rate(steps: int = 20_000) -> float:
+def box2d_workload(steps: int = 20_000) -> Callable[[], tuple[int, float]]:
     env = gym.make("LunarLander-v3")
     env.reset(seed=0)
     env.action_space.seed(0)
@@ -88,7 +91,20 @@ def box2d_loop_rate(steps: int = 20_000) -> float:
                 env.reset()
         return steps
 
-    return best_rate(run)
+    return timed(run)
+
+
+def measure(workloads: dict[str, Callable[[], tuple[int, float]]]) -> dict[str, float]:
+    """Best frames/s of each workload over REPEATS rounds. Each round runs every workload once,
+    so that the figures compared with each other meet the same machine load."""
+    best = dict.fromkeys(workloads, 0.0)
+    for run in workloads.values():  # warm-up
+        run()
+    for _ in range(REPEATS):
+        for name, run in workloads.items():
+            frames, seconds = run()
+            best[name] = max(best[name], frames / seconds)
+    return best
 
 
 def random_episode_length(num_envs: int = 256, steps: int = 400) -> float:
@@ -104,16 +120,16 @@ def random_controls(batch: LanderBatch, steps: int, rng: np.random.Generator) ->
     return np.repeat(batch.actuator_controls(actions), batch.physics.frame_skip, axis=1)
 
 
-def ceiling_rate(num_envs: int, rounds: int = 8, horizon: int = 16, between: int = 25) -> float:
-    """Env steps/s of the physics alone: the same models and threads stepped open-loop by one
-    ``mujoco.rollout`` call per round, ``horizon`` control steps of random controls, from the
-    states of a running random-policy batch (so the mix of flight and contact is the env's)."""
+def ceiling_workload(num_envs: int, rounds: int = 8, horizon: int = 16, between: int = 25):
+    """The physics alone: the same models and threads stepped open-loop by one ``mujoco.rollout``
+    call per round, ``horizon`` control steps of random controls, from the states of a running
+    random-policy batch (so that flight and contact mix as in the env); returns (env steps, s)."""
     batch = LanderBatch(num_envs, seed=2)
     batch.reset()
     rng = np.random.default_rng(0)
     physics = batch.physics
 
-    def run() -> int:
+    def run() -> tuple[int, float]:
         elapsed = 0.0
         for _ in range(rounds):
             _random_steps(batch, rng, between)  # untimed: move on to new states
@@ -125,8 +141,7 @@ def ceiling_rate(num_envs: int, rounds: int = 8, horizon: int = 16, between: int
             physics.state[:] = saved
         return num_envs * horizon * rounds, elapsed
 
-    run()
-    return max(frames / elapsed for frames, elapsed in (run() for _ in range(REPEATS)))
+    return run
 
 
 def _random_steps(batch: LanderBatch, rng: np.random.Generator, steps: int) -> None:
@@ -306,24 +321,31 @@ def main() -> None:
     torch.set_num_threads(1)
     load_start = os.getloadavg()[0]
     episode_steps = round(random_episode_length())
-    lander = {}
+    workloads = {}
     for n in BATCH_SIZES:
-        rate_rollout = rollout_rate(LanderEnv(n, seed=0), ROLLOUT_FRAMES[n])
-        rate_collector = collector_rate(lambda n=n: LanderEnv(n, seed=0), n)
-        lander[n] = (rate_rollout, rate_collector, ceiling_rate(n))
+        workloads[f"rollout {n}"] = rollout_workload(LanderEnv(n, seed=0), ROLLOUT_FRAMES[n])
+        workloads[f"collector {n}"] = collector_workload(LanderEnv(n, seed=0), n)
+        workloads[f"ceiling {n}"] = ceiling_workload(n)
     for n in (1, 256):  # without the info entries (success, reward components)
-        rate_rollout = rollout_rate(LanderEnv(n, seed=0, info=False), ROLLOUT_FRAMES[n])
-        rate_collector = collector_rate(lambda n=n: LanderEnv(n, seed=0, info=False), n)
-        lander[(n, "lean")] = (rate_rollout, rate_collector, lander[n][2])
-    box2d = box2d_loop_rate()
-    gymenv = (
-        rollout_rate(GymEnv("LunarLander-v3"), ROLLOUT_FRAMES[1]),
-        collector_rate(lambda: GymEnv("LunarLander-v3"), 1),
-    )
+        lean = LanderEnv(n, seed=0, info=False)
+        workloads[f"rollout {n} lean"] = rollout_workload(lean, ROLLOUT_FRAMES[n])
+        workloads[f"collector {n} lean"] = collector_workload(LanderEnv(n, seed=0, info=False), n)
+    workloads["box2d"] = box2d_workload()
+    workloads["gymenv rollout"] = rollout_workload(GymEnv("LunarLander-v3"), ROLLOUT_FRAMES[1])
+    workloads["gymenv collector"] = collector_workload(GymEnv("LunarLander-v3"), 1)
+    rate = measure(workloads)
     load_end = os.getloadavg()[0]
+    lander = {
+        n: (rate[f"rollout {n}"], rate[f"collector {n}"], rate[f"ceiling {n}"]) for n in BATCH_SIZES
+    }
+    for n in (1, 256):
+        lander[(n, "lean")] = (rate[f"rollout {n} lean"], rate[f"collector {n} lean"], lander[n][2])
+    box2d, gymenv = rate["box2d"], (rate["gymenv rollout"], rate["gymenv collector"])
     body = "\n\n".join(
         [
-            "Random-policy env steps per second (best of 3), land task, discrete actions, "
+            "Random-policy env steps per second (best of 3 rounds; each round runs every "
+            "workload once, so that compared figures meet the same load), land task, discrete "
+            "actions, "
             f"`torch.set_num_threads(1)`. Load average {load_start:.2f} before and "
             f"{load_end:.2f} after these figures (2 cores: above about 0.5, something else ran).",
             speed_tables(lander, box2d, gymenv),
