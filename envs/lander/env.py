@@ -32,7 +32,8 @@ class LanderEnv(EnvBase):
     ``nstep`` = frame skip: 2 physics steps of 0.01 s per 50 Hz control step, 5 per 20 Hz step),
     and finished landers are reset alone (the ``"_reset"`` mask). Tasks: ``"land"`` (default,
     :class:`~.land.LandTask`), ``"direct_landing"`` and ``"stable_control"``
-    (:mod:`.paper`); see those classes for each task's details.
+    (:class:`~.direct_landing.DirectLandingTask`, :class:`~.stable_control.StableControlTask`,
+    scene mapping in :mod:`.paper`); see those classes for each task's details.
 
     ## Action Space
     ``"action"``: int64 [N], Categorical over 4 actions (land: nothing, left, main, right) or 6
@@ -47,9 +48,9 @@ class LanderEnv(EnvBase):
     ``env.observation_names`` names the entries.
 
     ## Rewards
-    ``"reward"`` float32 [N, 1], the exact sum of the float32 [N, 1] entries of the nested
-    ``"reward_components"`` (land: shaping, main_engine, side_engine, crash, out_of_scene, rest;
-    paper: the terms of its reward functions, optionally as deltas).
+    ``"reward"`` float32 [N, 1], the (float32, row-wise) sum of the float32 [N, 1] entries of the
+    nested ``"reward_components"`` (land: shaping, main_engine, side_engine, crash, out_of_scene,
+    rest; paper: the terms of its reward functions, optionally as deltas).
 
     ## Starting State
     Drawn per lander from its own generator: lander ``i`` of an env seeded ``s`` uses seed
@@ -66,8 +67,8 @@ class LanderEnv(EnvBase):
     ``num_envs`` (1), ``task`` ("land"), ``continuous`` (False), ``seed`` (None: random),
     ``device`` ("cpu"; data are produced on the CPU and moved), ``num_threads`` (None: one per
     core from 64 landers up, else the calling thread), ``info`` (True; False leaves ``"success"``
-    and ``"reward_components"`` out of the specs and the data: TorchRL handles 7 leaves fewer per
-    step, which is faster, see bench/results.md), and the task's options: ``max_steps``,
+    and ``"reward_components"`` out of the specs and the data: TorchRL then moves 4 to 7 tensors
+    fewer per step, which is faster, see bench/results.md), and the task's options: ``max_steps``,
     ``gravity``, ``enable_wind``, ``wind_power``, ``turbulence_power``, ``fuel_capacity`` and, for
     the paper's tasks, ``delta_reward``. Bad values raise a one-line ``ValueError``.
     """
