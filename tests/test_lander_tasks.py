@@ -65,3 +65,15 @@ def test_stable_control_heuristic_hovers_until_the_time_limit():
     assert out["success"].mean() >= 0.9
     # Near the centre, upright and slow, the per-step reward is positive: 3 sin(theta) dominates.
     assert out["returns"].mean() > 0.0
+
+
+@pytest.mark.parametrize("task", ["direct_landing", "stable_control"])
+def test_outcome_reward_pays_the_episode_end_by_its_verdict(task):
+    """rlpipe's outcome_reward option: +R on a successful episode's last step, -R on a failed
+    one's, nothing before; 0 by default (the paper's reward alone)."""
+    plain = run_heuristic(task)
+    paid = run_heuristic(task, outcome_reward=50.0, max_steps=200)
+    outcome = paid["terminal"][:, -1]
+    assert np.all(outcome[paid["success"]] == 50.0)
+    assert np.all(outcome[~paid["success"]] == -50.0)
+    assert np.all(plain["terminal"][:, -1] == 0.0)

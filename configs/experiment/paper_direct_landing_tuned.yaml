@@ -10,6 +10,8 @@ env:
     # The plain reward pays every step near the ground, so hovering beats touching down; the
     # paper's deltas telescope to R(touchdown) - R(start), which pays for a soft landing.
     delta_reward: true
+    # rlpipe's own addition: +100 for a soft touchdown, -100 for a crash or leaving the scene.
+    outcome_reward: 100.0
 algo:
   hidden: [128, 128]
   gamma: 0.99

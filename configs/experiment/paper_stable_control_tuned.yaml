@@ -6,6 +6,10 @@ defaults:
 env:
   task: stable_control
   num_envs: 16
+  options:
+    # rlpipe's own addition: +100 for ending the episode upright and slow at the time limit,
+    # -100 for touching a boundary or running out of fuel.
+    outcome_reward: 100.0
 algo:
   hidden: [128, 128]
   gamma: 0.99

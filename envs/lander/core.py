@@ -194,6 +194,9 @@ class LanderBatch:
         terminated = outcome.terminated
         if task.fuel_capacity is not None:
             terminated = terminated | (self.fuel_used >= task.fuel_capacity)
+        outcome_components = getattr(task, "outcome_components", None)
+        if outcome_components is not None:
+            outcome_components(outcome.components, terminated | at_time_limit, outcome.success)
         self.observation = observation
         self.last_commands = commands
         # A row-wise reduction, not a matmul (whose rounding may depend on the batch size):

@@ -47,7 +47,9 @@ class DirectLandingTask(PaperTask):
     The paper's R = 0.5 log(1/dist) + 3 sin(theta) + log(1/|vy|) as components ``distance``
     (dist: height of the feet above the ground, px), ``heading`` and ``vertical_speed`` (px/s);
     distances under 1 px and speeds under 1 px/s count as 1. With ``delta_reward=True`` each
-    component is R_t - R_(t-1) (the paper's "delta of rewards").
+    component is R_t - R_(t-1) (the paper's "delta of rewards"). Component ``outcome`` (0 unless
+    ``outcome_reward`` is set, an rlpipe option, not the paper's): +outcome_reward on the last
+    step of a successful episode, -outcome_reward on the last step of a failed one.
 
     ## Starting State
     x in [100, 400] px, y in [350, 450] px, |vx|, |vy| <= 20 px/s, tilt within 5 deg, not turning
@@ -62,11 +64,12 @@ class DirectLandingTask(PaperTask):
     ## Arguments
     ``max_steps`` (600 = 30 s), ``gravity`` (-50 px/s^2, in (-100, 0)), ``delta_reward`` (False),
     ``enable_wind`` (False), ``wind_power`` (3 N), ``turbulence_power`` (0.3 N m),
-    ``fuel_capacity`` (None: unlimited; else seconds of full main-engine burn).
+    ``fuel_capacity`` (None: unlimited; else seconds of full main-engine burn),
+    ``outcome_reward`` (0; in [0, 1000]).
     """
 
     name = "direct_landing"
-    component_names = ("distance", "heading", "vertical_speed")
+    component_names = ("distance", "heading", "vertical_speed", "outcome")
     defaults = {
         "max_steps": 600,
         "gravity": GRAVITY_PX,
@@ -75,6 +78,7 @@ class DirectLandingTask(PaperTask):
         "wind_power": PAPER_WIND_POWER,
         "turbulence_power": PAPER_TURBULENCE_POWER,
         "fuel_capacity": None,
+        "outcome_reward": 0.0,
     }
     start_x, start_y, start_speed = DIRECT_START_X, DIRECT_START_Y, START_SPEED
 

@@ -80,6 +80,10 @@ PAPER_OBSERVATIONS = (
 )
 
 
+MAX_OUTCOME_REWARD = 1000.0
+"""Upper bound of the outcome_reward option."""
+
+
 class PaperTask(LanderTask):
     """Shared by the paper's tasks: actions, scene mapping, observation, delta rewards."""
 
@@ -109,7 +113,10 @@ class PaperTask(LanderTask):
 
     def _configure(self, values: dict[str, Any]) -> None:
         self.delta_reward = opt.check_bool("delta_reward", values["delta_reward"])
-        self._previous = np.zeros((self.num_envs, len(self.component_names)))
+        self.outcome_reward = opt.check_real(
+            "outcome_reward", values["outcome_reward"], 0.0, MAX_OUTCOME_REWARD
+        )
+        self._previous = np.zeros((self.num_envs, len(self.component_names) - 1))
         self.total_mass = 0.0
 
     @property
@@ -186,7 +193,7 @@ class PaperTask(LanderTask):
         return obs
 
     def paper_reward(self, state: LanderState) -> np.ndarray:
-        """The paper's R(s) per component, (N, n_components) float64."""
+        """The paper's R(s) per component, (N, n_components - 1) float64 (all but "outcome")."""
         raise NotImplementedError
 
     def start(self, index: np.ndarray, state: LanderState) -> np.ndarray:
@@ -197,7 +204,19 @@ class PaperTask(LanderTask):
         reward = self.paper_reward(state)
         value = reward - self._previous if self.delta_reward else reward
         self._previous = reward
-        return value.astype(np.float32)
+        # The last column, "outcome", is filled by the batch once it knows how the episode ends
+        # (a fuel-out is decided there): see outcome_components.
+        return np.concatenate([value, np.zeros((len(value), 1))], axis=1).astype(np.float32)
+
+    def outcome_components(
+        self, components: np.ndarray, ended: np.ndarray, success: np.ndarray
+    ) -> None:
+        """+outcome_reward on a successful episode's last step, -outcome_reward on a failed
+        one's (rlpipe's option; the paper's reward has no such term, 0 by default)."""
+        if self.outcome_reward:
+            components[:, -1] = np.where(
+                ended, np.where(success, self.outcome_reward, -self.outcome_reward), 0.0
+            )
 
     def observation_bounds(self) -> np.ndarray:
         return OBSERVATION_BOUND
