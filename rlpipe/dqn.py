@@ -10,15 +10,11 @@ student paper's scheme (each finished episode trained on once, newest transition
 
 from __future__ import annotations
 
-import time
-
 import torch
 from tensordict.nn import TensorDictSequential
-from torchrl.envs import RewardSum, TransformedEnv
 
-from rlpipe import components, make
+from rlpipe import components, loop, make
 from rlpipe.dqn_parts import EpisodeStacks, Window, finite_q_table
-from rlpipe.evaluate import run_episodes, save_video
 
 
 def update(batch, loss_fn, optim, params, max_grad_norm) -> dict[str, torch.Tensor]:
@@ -33,17 +29,8 @@ def update(batch, loss_fn, optim, params, max_grad_norm) -> dict[str, torch.Tens
 
 def train(session) -> dict:
     cfg, algo = session.cfg, session.cfg.algo
-    env = make.make_env(cfg.env, seed=cfg.seed)
-    env = (
-        env.append_transform(RewardSum())
-        if isinstance(env, TransformedEnv)
-        else TransformedEnv(env, RewardSum())
-    )
-    eval_env = make.make_env(
-        cfg.env,
-        num_envs=min(cfg.eval.num_envs, cfg.eval.episodes),
-        seed=cfg.seed + make.EVAL_SEED_OFFSET,
-    )
+    env = loop.with_episode_returns(make.make_env(cfg.env, seed=cfg.seed))
+    eval_env = loop.evaluation_env(cfg)
     actor = components.q_actor(algo, env)
     explore = components.exploration(algo, env)
     loss = components.dqn_loss(algo, actor)
@@ -61,15 +48,14 @@ def train(session) -> dict:
         cfg, env, TensorDictSequential(actor, explore), progress["frames"]
     )
     frames = progress["frames"]
-    nxt = {
-        k: _next(frames, every)
-        for k, every in (
-            ("eval", cfg.eval.every_frames),
-            ("save", cfg.checkpoint.every_frames),
-            ("log", cfg.logger.every_frames),
-        )
-    }
-    tick, tick_frames, reached = time.perf_counter(), frames, False
+    books = loop.Bookkeeping(
+        session,
+        actor,
+        eval_env,
+        window,
+        progress,
+        lambda at: state(cfg, actor, loss, optim, explore, replay, progress, window, at),
+    )
 
     def step(sample) -> None:
         window.add(update(sample, loss_fn, optim, params, algo.max_grad_norm))
@@ -95,67 +81,11 @@ def train(session) -> dict:
                     progress["debt"] -= 1.0
                     step(replay.sample())
         _step_exploration(algo, explore, replay, batch.numel(), frames, cfg, progress)
-        if frames >= nxt["log"]:
-            nxt["log"] = _next(frames, cfg.logger.every_frames)
-            now = time.perf_counter()
-            reached |= session.log(
-                {
-                    **window.flush(),
-                    "train/epsilon": explore.eps.item(),
-                    "train/updates": progress["updates"],
-                    "train/episodes": progress["episodes"],
-                    "time/fps": (frames - tick_frames) / (now - tick),
-                },
-                frames,
-            )
-            tick, tick_frames = now, frames
-        if frames >= nxt["eval"]:
-            nxt["eval"] = _next(frames, cfg.eval.every_frames)
-            with session.evaluating():
-                stats = run_episodes(eval_env, actor, cfg.eval.episodes)
-            reached |= session.record_eval(stats.summary(), frames)
-        if frames >= nxt["save"]:
-            nxt["save"] = _next(frames, cfg.checkpoint.every_frames)
-            session.save(
-                frames, state(cfg, actor, loss, optim, explore, replay, progress, window, frames)
-            )
-        if (reached and cfg.eval.stop_at_goal) or session.stop_requested():
-            break
-        if frames >= cfg.collector.total_frames:
+        if books.after_batch(frames, {"train/epsilon": explore.eps.item()}):
             break
     collector.shutdown()
-    session.save(frames, state(cfg, actor, loss, optim, explore, replay, progress, window, frames))
-    return _final(session, cfg, actor, eval_env, frames, progress)
-
-
-def _final(session, cfg, actor, eval_env, frames, progress) -> dict:
-    """The final evaluation (with videos where the env renders) and the run's summary."""
-    render = eval_env.render if cfg.env.name == "lander" else None
-    with session.evaluating():
-        final = run_episodes(
-            eval_env,
-            actor,
-            cfg.eval.episodes,
-            record=cfg.eval.video_episodes if render else 0,
-            render=render,
-        )
-    summary = {
-        **final.summary(),
-        "train/frames": frames,
-        "train/updates": progress["updates"],
-        "train/episodes": progress["episodes"],
-    }
-    fps = getattr(eval_env, "render_fps", 50)
-    for i, clip in enumerate(final.frames):
-        path = save_video(clip, session.run.videos / f"final-{i}.mp4", fps=fps)
-        session.tracker.wandb.log_video(f"eval/video_{i}", str(path), frames)
-    if cfg.env.name in make.FINITE_ENVS:
-        summary.update(finite_q_table(cfg, actor))
-    session.record_eval(
-        {k: v for k, v in summary.items() if k.startswith("eval/") and not isinstance(v, list)},
-        frames,
-    )
-    return summary
+    q_table = finite_q_table(cfg, actor) if cfg.env.name in make.FINITE_ENVS else {}
+    return books.finish(frames, q_table)
 
 
 def greedy_policy(cfg, state, env):
@@ -199,10 +129,6 @@ def _step_exploration(algo, explore, replay, batch_frames, frames, cfg, progress
     if algo.prioritized:  # importance-sampling exponent annealed to 1 over the run
         fraction = min(frames / cfg.collector.total_frames, 1.0)
         replay.sampler.beta = algo.beta_start + fraction * (1.0 - algo.beta_start)
-
-
-def _next(frames: int, every: int) -> int:
-    return (frames // every + 1) * every
 
 
 ALGORITHM = make.Algorithm(train=train, policy=greedy_policy)

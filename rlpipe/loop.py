@@ -1,0 +1,149 @@
+"""Pieces every frame-collecting training loop shares (DQN, REINFORCE, A2C/PPO): episode
+returns on the training env, the evaluation env, and the bookkeeping between two batches (log,
+evaluate, checkpoint, stop) and at the end (final checkpoint, evaluation with videos, summary).
+The learning stays in each algorithm's loop (collect, update), readable top to bottom.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+from torchrl.envs import EnvBase, RewardSum, TransformedEnv
+
+from rlpipe import make
+from rlpipe.evaluate import run_episodes, save_video
+
+
+def with_episode_returns(env: EnvBase) -> TransformedEnv:
+    """The env with TorchRL's RewardSum, so finished episodes carry ("next", "episode_reward")
+    for the training statistics (dqn_parts.Window)."""
+    if isinstance(env, TransformedEnv):
+        return env.append_transform(RewardSum())
+    return TransformedEnv(env, RewardSum())
+
+
+def evaluation_env(cfg) -> EnvBase:
+    """The greedy evaluation's env: its own seed stream, as many copies as episodes allow."""
+    return make.make_env(
+        cfg.env,
+        num_envs=min(cfg.eval.num_envs, cfg.eval.episodes),
+        seed=cfg.seed + make.EVAL_SEED_OFFSET,
+    )
+
+
+def next_due(frames: int, every: int) -> int:
+    """The first multiple of ``every`` after ``frames``."""
+    return (frames // every + 1) * every
+
+
+class Schedule:
+    """When a loop next logs, evaluates and checkpoints (every K collected frames of each,
+    counted from the run's start, so a resumed run keeps the same rhythm)."""
+
+    def __init__(self, cfg, frames: int):
+        self.every = {
+            "log": cfg.logger.every_frames,
+            "eval": cfg.eval.every_frames,
+            "save": cfg.checkpoint.every_frames,
+        }
+        self.next = {what: next_due(frames, every) for what, every in self.every.items()}
+
+    def due(self, what: str, frames: int) -> bool:
+        """True once ``frames`` reaches the next ``what`` (then schedules the one after)."""
+        if frames < self.next[what]:
+            return False
+        self.next[what] = next_due(frames, self.every[what])
+        return True
+
+
+def final_evaluation(session, actor, eval_env, frames: int) -> dict:
+    """The final greedy evaluation, with videos of its first episodes where the env renders
+    (saved in the run's videos/ and logged to W&B); returns its eval/* summary."""
+    cfg = session.cfg
+    render = eval_env.render if cfg.env.name == "lander" else None
+    with session.evaluating():
+        final = run_episodes(
+            eval_env,
+            actor,
+            cfg.eval.episodes,
+            record=cfg.eval.video_episodes if render else 0,
+            render=render,
+        )
+    fps = getattr(eval_env, "render_fps", 50)
+    for i, clip in enumerate(final.frames):
+        path = save_video(clip, session.run.videos / f"final-{i}.mp4", fps=fps)
+        session.tracker.wandb.log_video(f"eval/video_{i}", str(path), frames)
+    return final.summary()
+
+
+class Bookkeeping:
+    """What a loop does after each collected batch besides learning: a row of training
+    statistics every ``logger.every_frames``, a greedy evaluation every ``eval.every_frames``
+    (with ``reference`` figures beside it), a checkpoint every ``checkpoint.every_frames``; and
+    whether to stop (the goal met with ``eval.stop_at_goal``, a signal, ``total_frames``).
+
+    ``progress`` is the loop's own counter dict ("frames", "episodes", "updates", ...), read
+    when logging; ``state(frames)`` builds the checkpoint.
+    """
+
+    def __init__(
+        self,
+        session,
+        actor,
+        eval_env: EnvBase,
+        window,
+        progress: dict,
+        state: Callable[[int], dict],
+        reference: dict | None = None,
+    ):
+        self.session, self.actor, self.eval_env = session, actor, eval_env
+        self.window, self.progress, self.state = window, progress, state
+        self.reference = reference or {}
+        self.schedule = Schedule(session.cfg, progress["frames"])
+        self.tick, self.tick_frames = time.perf_counter(), progress["frames"]
+        self.reached = False
+
+    def after_batch(self, frames: int, metrics: dict | None = None) -> bool:
+        """Log, evaluate and checkpoint where due (``metrics`` join the log row); True when
+        the loop should stop."""
+        session, cfg = self.session, self.session.cfg
+        if self.schedule.due("log", frames):
+            now = time.perf_counter()
+            row = {
+                **self.window.flush(),
+                **(metrics or {}),
+                "train/updates": self.progress["updates"],
+                "train/episodes": self.progress["episodes"],
+                "time/fps": (frames - self.tick_frames) / (now - self.tick),
+            }
+            self.reached |= session.log(row, frames)
+            self.tick, self.tick_frames = now, frames
+        if self.schedule.due("eval", frames):
+            with session.evaluating():
+                stats = run_episodes(self.eval_env, self.actor, cfg.eval.episodes)
+            self.reached |= session.record_eval({**stats.summary(), **self.reference}, frames)
+        if self.schedule.due("save", frames):
+            session.save(frames, self.state(frames))
+        if (self.reached and cfg.eval.stop_at_goal) or session.stop_requested():
+            return True
+        return frames >= cfg.collector.total_frames
+
+    def finish(self, frames: int, extra: dict | None = None) -> dict:
+        """The final checkpoint and evaluation; returns the run's summary (``extra`` and the
+        reference figures included; its scalar eval/* figures are logged at ``frames``)."""
+        session = self.session
+        session.save(frames, self.state(frames))
+        summary = {
+            **final_evaluation(session, self.actor, self.eval_env, frames),
+            **self.reference,
+            "train/frames": frames,
+            "train/updates": self.progress["updates"],
+            "train/episodes": self.progress["episodes"],
+            **(extra or {}),
+        }
+        session.record_eval(
+            {k: v for k, v in summary.items() if k.startswith("eval/") and not isinstance(v, list)},
+            frames,
+        )
+        return summary
