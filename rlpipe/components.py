@@ -176,7 +176,8 @@ def collector(
     """A Collector for the frames still to collect (a resumed run continues the count)."""
     c, algo = cfg.collector, cfg.algo
     remaining = max(c.total_frames - start_frames, c.frames_per_batch)
-    postproc = NStepReturns(algo.gamma, algo.n_step) if algo.n_step > 1 else None
+    n_step = getattr(algo, "n_step", 1)  # n-step returns: DQN's; on-policy loops have none
+    postproc = NStepReturns(algo.gamma, n_step) if n_step > 1 else None
     return Collector(
         env,
         policy,

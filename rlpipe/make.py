@@ -147,6 +147,8 @@ ALGOS: Registry = Registry(
             for name in ("q_learning", "sarsa", "sarsa_lambda", "mc_control", "td0")
         },
         "dqn": "rlpipe.dqn:ALGORITHM",
+        "reinforce": "rlpipe.reinforce:ALGORITHM",
+        **{name: "rlpipe.actor_critic:ALGORITHM" for name in ("a2c", "ppo")},
     }
 )
 

@@ -37,6 +37,9 @@ class Session:
         self.signal: int | None = None
         self.goal: dict[str, float] = dict(resume["state"].get("goal", {})) if resume else {}
         self.eval_seconds: float = resume["state"].get("eval_seconds", 0.0) if resume else 0.0
+        self.goal_return: float | None = self.cfg.eval.goal_return
+        """The goal's mean return; an algorithm may set it from a reference it measures
+        (eval.goal_fraction)."""
         self.tracker = Tracker(
             run,
             self.cfg.logger,
@@ -92,9 +95,10 @@ class Session:
 
     def _check_goal(self, metrics: dict[str, float], frames: int, key: str) -> bool:
         ev = self.cfg.eval
-        if (ev.goal_return is None and ev.goal_success_rate is None) or key not in metrics:
+        goal_return = self.goal_return
+        if (goal_return is None and ev.goal_success_rate is None) or key not in metrics:
             return False
-        met = ev.goal_return is None or metrics[key] >= ev.goal_return
+        met = goal_return is None or metrics[key] >= goal_return
         if ev.goal_success_rate is not None:
             rate = metrics.get(key.split("/")[0] + "/success_rate")
             met = met and rate is not None and rate >= ev.goal_success_rate

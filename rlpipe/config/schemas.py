@@ -191,6 +191,75 @@ class DQNConfig(Schema):
             )
 
 
+@dataclass
+class ReinforceConfig(Schema):
+    """REINFORCE, the lecture's policy gradient: a softmax policy trained on whole episodes."""
+
+    name: str = opt("reinforce", one_of("reinforce"))
+    """Registry key in rlpipe.make.ALGOS."""
+    hidden: list[int] = opt(factory=lambda: [16], check=each(ge(1)))
+    """Hidden layer widths of the policy MLP (and of the baseline's; the lecture: "not too many
+    hidden neurons")."""
+    activation: str = opt("tanh", one_of("relu", "tanh", "elu", "sigmoid"))
+    """Activation between the hidden layers."""
+    gamma: float = opt(0.99, between(0.0, 1.0, low_open=True))
+    """Discount factor of the reward-to-go G_t."""
+    lr: float = opt(1e-2, gt(0.0))
+    """Adam learning rate (policy and baseline)."""
+    episodes_per_update: int = opt(10, ge(1))
+    """Whole episodes in each gradient step (the lecture lab plays 10 between updates)."""
+    normalize: bool = True
+    """Standardize the advantages G_t - b(s_t) over each update's episodes (mean 0, std 1)."""
+    baseline: bool = False
+    """Subtract a learned state value b(s_t) = V(s_t) from G_t (a value network fitted to G_t);
+    false: b = 0."""
+    critic_coeff: float = opt(0.5, ge(0.0))
+    """Weight of the baseline's loss (smooth L1 to G_t) in the total loss; read with baseline."""
+    entropy_coeff: float = opt(0.0, ge(0.0))
+    """Entropy bonus: the loss subtracts this times the policy's mean entropy."""
+    max_grad_norm: float | None = opt(None, optional(gt(0.0)))
+    """Clip the gradient norm to this before each step; null: no clipping."""
+
+
+@dataclass
+class ActorCriticConfig(Schema):
+    """Actor-critic with GAE: A2C (one step per batch) or PPO (clipped, epochs of mini-batches)."""
+
+    name: str = opt("ppo", one_of("a2c", "ppo"))
+    """Which loss (registry key in rlpipe.make.ALGOS): TorchRL's A2CLoss or ClipPPOLoss."""
+    hidden: list[int] = opt(factory=lambda: [64, 64], check=each(ge(1)))
+    """Hidden layer widths of the policy MLP and of the (separate) value MLP."""
+    activation: str = opt("tanh", one_of("relu", "tanh", "elu", "sigmoid"))
+    """Activation between the hidden layers."""
+    gamma: float = opt(0.99, between(0.0, 1.0, low_open=True))
+    """Discount factor."""
+    gae_lambda: float = opt(0.95, between(0.0, 1.0))
+    """GAE's lambda: 0 the one-step TD advantage, 1 the Monte Carlo return minus V."""
+    lr: float = opt(3e-4, gt(0.0))
+    """Adam learning rate."""
+    anneal_lr: bool = False
+    """Decay the learning rate linearly to 0 over collector.total_frames."""
+    max_grad_norm: float | None = opt(0.5, optional(gt(0.0)))
+    """Clip the gradient norm to this before each step; null: no clipping."""
+    normalize_advantage: bool = True
+    """Standardize the advantages of each batch (A2C) or mini-batch (PPO)."""
+    entropy_coeff: float = opt(0.01, ge(0.0))
+    """Weight of the entropy bonus."""
+    critic_coeff: float = opt(0.5, ge(0.0))
+    """Weight of the value loss."""
+    critic_loss: str = opt("l2", one_of("l2", "smooth_l1"))
+    """Value loss: squared error or smooth L1 (Huber) to the GAE value target."""
+    init_log_std: float = opt(0.0, between(-5.0, 2.0))
+    """Continuous actions only: the initial log standard deviation of the Gaussian policy (a
+    state-independent parameter, squashed by tanh into the action bounds)."""
+    epochs: int = opt(10, ge(1))
+    """ppo only: passes over each collected batch."""
+    minibatch_size: int = opt(64, ge(1))
+    """ppo only: transitions per gradient step."""
+    clip_epsilon: float = opt(0.2, between(0.0, 1.0, low_open=True))
+    """ppo only: the probability ratio is clipped to [1 - eps, 1 + eps]."""
+
+
 # ---------------------------------------------------------------- run-wide groups
 @dataclass
 class CollectorConfig(Schema):
@@ -226,6 +295,10 @@ class EvalConfig(Schema):
     100 training episodes (the lecture lab's "solved")."""
     stop_at_goal: bool = False
     """End the run when the goal is first met."""
+    goal_fraction: float | None = opt(None, optional(between(0.0, 1.0, low_open=True)))
+    """Finite worlds, policy-gradient runs: the goal return is this fraction of the return of
+    policy iteration's policy on the same evaluation episodes (reference/policy_iteration_return
+    in summary.json) instead of goal_return; null: goal_return."""
 
 
 @dataclass
@@ -295,4 +368,10 @@ class RunConfig(Schema):
 
 
 ENV_SCHEMAS = {"finite": FiniteEnvConfig, "lander": LanderEnvConfig, "gym": GymEnvConfig}
-ALGO_SCHEMAS = {"dp": DPConfig, "tabular": TabularConfig, "dqn": DQNConfig}
+ALGO_SCHEMAS = {
+    "dp": DPConfig,
+    "tabular": TabularConfig,
+    "dqn": DQNConfig,
+    "reinforce": ReinforceConfig,
+    "actor_critic": ActorCriticConfig,
+}

@@ -1,0 +1,3 @@
+defaults:
+  - actor_critic_schema
+name: a2c

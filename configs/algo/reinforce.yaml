@@ -1,0 +1,3 @@
+defaults:
+  - reinforce_schema
+name: reinforce

@@ -1,0 +1,124 @@
+"""Actor-critic with GAE: A2C and PPO from TorchRL parts. One loop, top to bottom:
+
+    collect a batch [envs, steps] with the sampling policy -> advantages and value targets by
+    GAE(gamma, lambda) under the current critic -> A2C: one gradient step on the batch; PPO:
+    ``epochs`` passes over it in random mini-batches (TorchRL's SamplerWithoutReplacement) ->
+    evaluate the greedy policy every K frames -> log -> checkpoint
+
+The losses are TorchRL's A2CLoss and ClipPPOLoss (pg_parts.actor_critic_loss); the gradient
+step is ``step()``. Unlike REINFORCE the batches need not hold whole episodes: GAE bootstraps
+from V at the batch's end and at time limits, and never across a terminal state.
+"""
+
+from __future__ import annotations
+
+import torch
+from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
+
+from rlpipe import components, loop, make, pg_parts
+from rlpipe.config import ConfigError
+from rlpipe.dqn_parts import Window
+
+LOGGED = {
+    "loss_objective": "loss/policy",
+    "loss_critic": "loss/value",
+    "loss_entropy": "loss/entropy",
+    "entropy": "train/entropy",
+    "clip_fraction": "train/clip_fraction",
+    "kl_approx": "train/kl_approx",
+}
+"""TorchRL loss outputs -> rlpipe metric names."""
+
+
+def step(batch, loss, optim, params, max_grad_norm) -> dict[str, torch.Tensor]:
+    """One gradient step on the sum of the loss terms (policy, value, entropy)."""
+    out = loss(batch)
+    total = sum(value for key, value in out.items() if key.startswith("loss_"))
+    optim.zero_grad(set_to_none=True)
+    total.backward()
+    norm = torch.nn.utils.clip_grad_norm_(params, max_grad_norm or float("inf"))
+    optim.step()
+    present = set(out.keys())
+    metrics = {name: out[key].detach() for key, name in LOGGED.items() if key in present}
+    return {**metrics, "train/grad_norm": norm.detach()}
+
+
+def minibatch_buffer(algo, frames_per_batch: int) -> ReplayBuffer | None:
+    """PPO's mini-batches: each collected batch is stored once and sampled without replacement
+    (an epoch is one pass in a random order); A2C needs none."""
+    if algo.name != "ppo":
+        return None
+    return ReplayBuffer(
+        storage=LazyTensorStorage(frames_per_batch),
+        sampler=SamplerWithoutReplacement(drop_last=True),
+        batch_size=algo.minibatch_size,
+    )
+
+
+def update(batch, loss, optim, params, algo, minibatches, window: Window) -> int:
+    """Advantages for the batch, then A2C's one step or PPO's epochs; returns the steps taken."""
+    with torch.no_grad():
+        loss.value_estimator(batch)
+    flat = batch.reshape(-1)
+    if minibatches is None:
+        window.add(step(flat, loss, optim, params, algo.max_grad_norm))
+        return 1
+    minibatches.empty()
+    minibatches.extend(flat)
+    steps = 0
+    for _ in range(algo.epochs):
+        for _ in range(flat.numel() // algo.minibatch_size):
+            window.add(step(minibatches.sample(), loss, optim, params, algo.max_grad_norm))
+            steps += 1
+    return steps
+
+
+def train(session) -> dict:
+    cfg, algo = session.cfg, session.cfg.algo
+    if algo.name == "ppo" and algo.minibatch_size > cfg.collector.frames_per_batch:
+        raise ConfigError(
+            "algo.minibatch_size",
+            algo.minibatch_size,
+            f"at most collector.frames_per_batch ({cfg.collector.frames_per_batch})",
+            "is too large",
+        )
+    env = loop.with_episode_returns(make.make_env(cfg.env, seed=cfg.seed))
+    eval_env = loop.evaluation_env(cfg)
+    actor = pg_parts.policy_actor(algo, env)
+    critic = pg_parts.value_network(algo, env)
+    loss = pg_parts.actor_critic_loss(algo, actor, critic)
+    params = list(loss.parameters())
+    optim = torch.optim.Adam(params, lr=algo.lr)
+    progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
+    window = Window()
+    if session.resume_state is not None:
+        pg_parts.restore(session.resume_state, actor, critic, optim, progress, window)
+    frames = progress["frames"]
+    collector = components.collector(cfg, env, actor, frames)
+    minibatches = minibatch_buffer(algo, cfg.collector.frames_per_batch)
+    books = loop.Bookkeeping(
+        session,
+        actor,
+        eval_env,
+        window,
+        progress,
+        lambda at: pg_parts.checkpoint(actor, critic, optim, progress, window, at),
+    )
+    for batch in collector:
+        frames += batch.numel()
+        progress["episodes"] += window.add_episodes(batch)
+        lr = (
+            algo.lr * max(1 - frames / cfg.collector.total_frames, 0.0)
+            if algo.anneal_lr
+            else algo.lr
+        )
+        for group in optim.param_groups:
+            group["lr"] = lr
+        progress["updates"] += update(batch, loss, optim, params, algo, minibatches, window)
+        if books.after_batch(frames, {"train/lr": lr}):
+            break
+    collector.shutdown()
+    return books.finish(frames)
+
+
+ALGORITHM = make.Algorithm(train=train, policy=pg_parts.greedy_policy)
