@@ -34,6 +34,11 @@ VARIANTS = [(name, []) for name in options("experiment")] + [
                         "algo.optimizer=adamw", "algo.n_step=3", "algo.dueling=true"]),
     ("mars_rover_dqn", ["algo.epsilon_schedule=episode", "algo.train_on=episode_end",
                         "algo.optimizer=adadelta", "algo.loss=l2", "algo.double_dqn=false"]),
+    (
+        "walker_reinforce",
+        ["env.observation=index", "algo.baseline=true", "algo.max_grad_norm=1.0"],
+    ),
+    ("lander_ppo", ["algo.anneal_lr=true", "algo.critic_loss=smooth_l1"]),
 ]
 DONE: set[int] = set()
 
