@@ -15,7 +15,7 @@ from __future__ import annotations
 import torch
 from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
 
-from rlpipe import components, loop, make, pg_parts
+from rlpipe import loop, make, pg_parts
 from rlpipe.config import ConfigError
 from rlpipe.dqn_parts import Window
 
@@ -87,38 +87,22 @@ def train(session) -> dict:
     actor = pg_parts.policy_actor(algo, env)
     critic = pg_parts.value_network(algo, env)
     loss = pg_parts.actor_critic_loss(algo, actor, critic)
-    params = list(loss.parameters())
-    optim = torch.optim.Adam(params, lr=algo.lr)
-    progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
-    window = Window()
-    if session.resume_state is not None:
-        pg_parts.restore(session.resume_state, actor, critic, optim, progress, window)
-    frames = progress["frames"]
-    collector = components.collector(cfg, env, actor, frames)
+    run = pg_parts.start(session, env, eval_env, actor, critic, loss)
+    frames, total = run.progress["frames"], cfg.collector.total_frames
     minibatches = minibatch_buffer(algo, cfg.collector.frames_per_batch)
-    books = loop.Bookkeeping(
-        session,
-        actor,
-        eval_env,
-        window,
-        progress,
-        lambda at: pg_parts.checkpoint(actor, critic, optim, progress, window, at),
-    )
-    for batch in collector:
+    for batch in run.collector:
         frames += batch.numel()
-        progress["episodes"] += window.add_episodes(batch)
-        lr = (
-            algo.lr * max(1 - frames / cfg.collector.total_frames, 0.0)
-            if algo.anneal_lr
-            else algo.lr
-        )
-        for group in optim.param_groups:
+        run.progress["episodes"] += run.window.add_episodes(batch)
+        lr = algo.lr * max(1 - frames / total, 0.0) if algo.anneal_lr else algo.lr
+        for group in run.optim.param_groups:
             group["lr"] = lr
-        progress["updates"] += update(batch, loss, optim, params, algo, minibatches, window)
-        if books.after_batch(frames, {"train/lr": lr}):
+        run.progress["updates"] += update(
+            batch, loss, run.optim, run.params, algo, minibatches, run.window
+        )
+        if run.books.after_batch(frames, {"train/lr": lr}):
             break
-    collector.shutdown()
-    return books.finish(frames)
+    run.collector.shutdown()
+    return run.books.finish(frames)
 
 
 ALGORITHM = make.Algorithm(train=train, policy=pg_parts.greedy_policy)

@@ -109,6 +109,8 @@ class Algorithm:
     policy: Callable[..., Any]
     envs: tuple[str, ...] | None = None
     """env.name values it accepts; None: any env."""
+    relative_goal: bool = False
+    """Measures policy iteration on finite worlds, so eval.goal_fraction can set its goal."""
 
 
 class Registry(Mapping):
@@ -166,6 +168,15 @@ def check_compatible(cfg: RunConfig) -> None:
         )
     if cfg.env.name in FINITE_ENVS:
         finite_world(cfg.env)
+    if cfg.eval.goal_fraction is not None and not (
+        algo.relative_goal and cfg.env.name in FINITE_ENVS
+    ):
+        raise ConfigError(
+            "eval.goal_fraction",
+            cfg.eval.goal_fraction,
+            "null unless the algorithm measures a reference on a finite world (reinforce)",
+            f"does not fit algo {cfg.algo.name} on env {cfg.env.name}",
+        )
     if cfg.env.name == "lander":  # the lander checks its options when it is built
         make_env(cfg.env, num_envs=1).close()
     if cfg.env.name == "gym":

@@ -11,6 +11,8 @@ estimator with lambda = 1) gives the reward-to-go G_t with or without a baseline
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import torch
 from tensordict.nn import AddStateIndependentNormalScale, TensorDictModule
 from torch import nn
@@ -18,7 +20,9 @@ from torchrl.envs import EnvBase
 from torchrl.modules import MLP, ProbabilisticActor, TanhNormal, ValueOperator
 from torchrl.objectives import A2CLoss, ClipPPOLoss, LossModule, ReinforceLoss, ValueEstimators
 
+from rlpipe import components, loop
 from rlpipe.components import ACTIVATIONS, observation_dim
+from rlpipe.dqn_parts import Window
 
 
 class StateIndex(nn.Module):
@@ -170,3 +174,34 @@ def greedy_policy(cfg, state: dict, env: EnvBase) -> ProbabilisticActor:
     actor = policy_actor(cfg.algo, env)
     actor.load_state_dict(state["actor"])
     return actor
+
+
+@dataclass
+class OnPolicyRun:
+    """What a policy-gradient loop needs besides its networks and loss."""
+
+    params: list[torch.Tensor]
+    optim: torch.optim.Optimizer
+    progress: dict
+    """Counters: frames, episodes, updates (restored on resume)."""
+    window: Window
+    collector: object
+    books: loop.Bookkeeping
+
+
+def start(session, env, eval_env, actor, critic, loss, reference=None) -> OnPolicyRun:
+    """Adam over the loss's parameters, the counters and statistics (restored from the
+    checkpoint on resume), the collector for the frames still to collect, the bookkeeping."""
+    params = list(loss.parameters())
+    optim = torch.optim.Adam(params, lr=session.cfg.algo.lr)
+    progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
+    window = Window()
+    if session.resume_state is not None:
+        restore(session.resume_state, actor, critic, optim, progress, window)
+    collector = components.collector(session.cfg, env, actor, progress["frames"])
+
+    def state(frames: int) -> dict:
+        return checkpoint(actor, critic, optim, progress, window, frames)
+
+    books = loop.Bookkeeping(session, actor, eval_env, window, progress, state, reference)
+    return OnPolicyRun(params, optim, progress, window, collector, books)

@@ -20,9 +20,8 @@ from __future__ import annotations
 
 import torch
 
-from rlpipe import components, loop, make, pg_parts, tabular
-from rlpipe.config import ConfigError
-from rlpipe.dqn_parts import RECENT_EPISODES, EpisodeStacks, Window
+from rlpipe import loop, make, pg_parts, tabular
+from rlpipe.dqn_parts import RECENT_EPISODES, EpisodeStacks
 from rlpipe.evaluate import run_episodes
 from rlpipe.tabular_runs import TablePolicy
 
@@ -59,38 +58,23 @@ def train(session) -> dict:
     actor = pg_parts.policy_actor(algo, env)
     critic = pg_parts.value_network(algo, env) if algo.baseline else pg_parts.zero_value(env)
     loss = pg_parts.reinforce_loss(algo, actor, critic)
-    params = list(loss.parameters())
-    optim = torch.optim.Adam(params, lr=algo.lr)
-    progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
-    window = Window()
-    if session.resume_state is not None:
-        pg_parts.restore(session.resume_state, actor, critic, optim, progress, window)
-    frames = progress["frames"]
-    collector = components.collector(cfg, env, actor, frames)
-    books = loop.Bookkeeping(
-        session,
-        actor,
-        eval_env,
-        window,
-        progress,
-        lambda at: pg_parts.checkpoint(actor, critic, optim, progress, window, at),
-        reference,
-    )
+    run = pg_parts.start(session, env, eval_env, actor, critic, loss, reference)
+    progress, window, frames = run.progress, run.window, run.progress["frames"]
     stacks, finished = EpisodeStacks(), []
-    for batch in collector:
+    for batch in run.collector:
         frames += batch.numel()
         progress["episodes"] += window.add_episodes(batch)
         finished += stacks.push(batch)
         if len(finished) >= algo.episodes_per_update:
-            window.add(update(torch.cat(finished), loss, optim, params, algo))
+            window.add(update(torch.cat(finished), loss, run.optim, run.params, algo))
             progress["updates"] += 1
             finished = []
-        if books.after_batch(frames):
+        if run.books.after_batch(frames):
             break
-    collector.shutdown()
+    run.collector.shutdown()
     recent = list(window.recent)
     full = len(recent) == RECENT_EPISODES
-    return books.finish(
+    return run.books.finish(
         frames, {"train/return_last_100": sum(recent) / len(recent)} if full else {}
     )
 
@@ -100,13 +84,7 @@ def _reference(session) -> dict[str, float]:
     with eval.goal_fraction, the goal becomes that fraction of its mean return."""
     cfg = session.cfg
     if cfg.env.name not in make.FINITE_ENVS:
-        if cfg.eval.goal_fraction is not None:
-            raise ConfigError(
-                "eval.goal_fraction",
-                cfg.eval.goal_fraction,
-                f"null for env {cfg.env.name} (a relative goal needs a finite world)",
-            )
-        return {}
+        return {}  # make.check_compatible refuses eval.goal_fraction here
     policy = tabular.policy_iteration(make.finite_world(cfg.env), cfg.algo.gamma).policy
     returns = run_episodes(loop.evaluation_env(cfg), TablePolicy(policy), cfg.eval.episodes)
     value = returns.summary()["eval/mean_return"]
@@ -115,4 +93,4 @@ def _reference(session) -> dict[str, float]:
     return {REFERENCE_KEY: value}
 
 
-ALGORITHM = make.Algorithm(train=train, policy=pg_parts.greedy_policy)
+ALGORITHM = make.Algorithm(train=train, policy=pg_parts.greedy_policy, relative_goal=True)

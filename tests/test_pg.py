@@ -1,8 +1,8 @@
 """The policy-gradient parts do what they claim: the reward-to-go and GAE advantages match
 hand-computed examples and stop at episode ends, a REINFORCE step raises the probability of a
 rewarded action, the entropy bonus raises the entropy, PPO takes its epochs of mini-batches, the
-lecture's single-value input works, a relative goal needs a finite world, and REINFORCE learns
-the Cartoon Walker's gait."""
+lecture's single-value input works, a relative goal needs REINFORCE on a finite world, a resumed
+run continues, and REINFORCE learns the Cartoon Walker's gait."""
 
 from __future__ import annotations
 
@@ -204,13 +204,13 @@ def test_the_single_value_input_is_the_scaled_state_index():
     assert pg_parts.StateIndex(16)(torch.tensor([0, 15])).squeeze(-1).tolist() == [0.0, 1.0]
 
 
-def test_a_relative_goal_needs_a_finite_world(tmp_path, capsys):
+@pytest.mark.parametrize("experiment", ["cartpole_reinforce", "mars_rover_dqn"])
+def test_a_relative_goal_needs_reinforce_on_a_finite_world(experiment, tmp_path, capsys):
     folder = tmp_path / "run"
-    code = cli(
-        "train", "experiment=cartpole_reinforce", "eval.goal_fraction=0.9", f"run_dir={folder}"
-    )
+    code = cli("train", f"experiment={experiment}", "eval.goal_fraction=0.9", f"run_dir={folder}")
     assert code == 2
-    assert "eval.goal_fraction" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "eval.goal_fraction=0.9" in err and len(err.strip().splitlines()) == 1
     assert not folder.exists()
 
 
@@ -223,3 +223,19 @@ def test_reinforce_learns_the_walkers_gait(tmp_path):
     assert reference > 0
     assert summary["eval/mean_return"] >= 0.95 * reference
     assert summary["goal/frames"] <= summary["train/frames"]
+
+
+def test_a_resumed_reinforce_run_continues_its_counters(tmp_path):
+    folder = tmp_path / "run"
+    first = [
+        "collector.total_frames=3000",
+        "checkpoint.every_frames=1000",
+        "eval.stop_at_goal=false",
+    ]
+    assert cli("train", "experiment=walker_reinforce", f"run_dir={folder}",
+               "logger.wandb.mode=disabled", *first) == 0  # fmt: skip
+    assert cli("train", f"resume={folder}", "collector.total_frames=5000") == 0
+    summary = json.loads((folder / "summary.json").read_text())
+    # 10 walkers, 1000 frames a batch: 10 whole episodes and one update per batch
+    assert summary["train/frames"] == 5000
+    assert summary["train/updates"] == 5 and summary["train/episodes"] == 50
