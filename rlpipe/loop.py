@@ -122,7 +122,8 @@ class Bookkeeping:
         if self.schedule.due("eval", frames):
             with session.evaluating():
                 stats = run_episodes(self.eval_env, self.actor, cfg.eval.episodes)
-            self.reached |= session.record_eval({**stats.summary(), **self.reference}, frames)
+            row = {**stats.summary(), **self.reference, "train/episodes": self.progress["episodes"]}
+            self.reached |= session.record_eval(row, frames)  # train/episodes: goal/episodes
         if self.schedule.due("save", frames):
             session.save(frames, self.state(frames))
         if (self.reached and cfg.eval.stop_at_goal) or session.stop_requested():
@@ -142,8 +143,7 @@ class Bookkeeping:
             "train/episodes": self.progress["episodes"],
             **(extra or {}),
         }
-        session.record_eval(
-            {k: v for k, v in summary.items() if k.startswith("eval/") and not isinstance(v, list)},
-            frames,
-        )
+        figures = {k: v for k, v in summary.items() if k.startswith("eval/")}
+        scalars = {k: v for k, v in figures.items() if not isinstance(v, list)}
+        session.record_eval({**scalars, "train/episodes": self.progress["episodes"]}, frames)
         return summary

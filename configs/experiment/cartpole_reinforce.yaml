@@ -7,7 +7,7 @@ algo:
   hidden: [32]
   gamma: 0.99
   lr: 0.01
-  episodes_per_update: 10
+  episodes_per_update: 5
 collector:
   total_frames: 500000
   frames_per_batch: 200

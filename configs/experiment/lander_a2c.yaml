@@ -1,5 +1,5 @@
 # @package _global_
-# A2C (GAE, one step per batch) on the MuJoCo lander (land); PPO's goal for comparison.
+# A2C (GAE, one step per batch) on the MuJoCo lander (land): PPO's goal, for comparison.
 defaults:
   - override /env: lander
   - override /algo: a2c
@@ -23,6 +23,7 @@ eval:
   num_envs: 100
   every_frames: 100000
   goal_return: 200.0
+  goal_success_rate: 0.95
   stop_at_goal: true
   video_episodes: 2
 checkpoint:

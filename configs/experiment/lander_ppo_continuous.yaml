@@ -1,5 +1,5 @@
 # @package _global_
-# PPO on the continuous-throttle MuJoCo lander (LanderContinuous-v0): greedy mean >= 200.
+# PPO on the continuous-throttle lander (LanderContinuous-v0): greedy mean >= 200, 95% landed.
 defaults:
   - override /env: lander
   - override /algo: ppo
@@ -12,7 +12,7 @@ algo:
   gamma: 0.999
   gae_lambda: 0.98
   lr: 3.0e-4
-  epochs: 4
+  epochs: 10
   minibatch_size: 256
   clip_epsilon: 0.2
   entropy_coeff: 0.01
@@ -27,6 +27,7 @@ eval:
   num_envs: 100
   every_frames: 65536
   goal_return: 200.0
+  goal_success_rate: 0.95
   stop_at_goal: true
   video_episodes: 2
 checkpoint:
