@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import datetime as _dt
+import json
 import os
 import platform
 import re
 import subprocess
+import sys
+import tempfile
 from pathlib import Path
 
 RESULTS = Path(__file__).with_name("results.md")
@@ -67,3 +70,21 @@ def markdown_table(header: list[str], rows: list[list[object]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return "\n".join(lines)
+
+
+def run_experiment(experiment: str, seed: int, extra: tuple[str, ...] = ()) -> dict:
+    """Train a preset through the real `rlpipe` command (W&B off); returns its summary.json."""
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp) / "run"
+        command = [
+            str(Path(sys.executable).with_name("rlpipe")),
+            "train",
+            f"experiment={experiment}",
+            f"seed={seed}",
+            f"run_dir={folder}",
+            "logger.wandb.mode=disabled",
+            "logger.progress=never",
+            *extra,
+        ]
+        subprocess.run(command, check=True, capture_output=True)
+        return json.loads((folder / "summary.json").read_text())
