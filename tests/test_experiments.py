@@ -50,6 +50,11 @@ VARIANTS = [(name, []) for name in options("experiment")] + [
             "algo.double_dqn=false",
         ],
     ),
+    (
+        "walker_reinforce",
+        ["env.observation=index", "algo.baseline=true", "algo.max_grad_norm=1.0"],
+    ),
+    ("lander_ppo", ["algo.anneal_lr=true", "algo.critic_loss=smooth_l1"]),
 ]
 DONE: set[int] = set()
 
