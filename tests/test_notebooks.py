@@ -13,6 +13,7 @@ NOTEBOOKS = sorted((REPO / "notebooks").glob("*.ipynb"))
 EXPECTED = [
     "01_bellman_mars_rover",
     "02_gridworld_dynamic_programming",
+    "03_walker_policy_iteration_vs_gradients",
     "04_lander_dqn_analysis",
     "05_paper_reproduction",
 ]
