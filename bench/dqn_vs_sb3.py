@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -135,12 +136,19 @@ def main() -> None:
     seeds = range(args.seeds)
     rows, table = {}, []
     box2d = ["eval.every_frames=10000", "eval.stop_at_goal=true"]
-    rows["rlpipe lunarlander_box2d_dqn"] = [
-        run_rlpipe("lunarlander_box2d_dqn", s, box2d) for s in seeds
-    ]
-    if not args.skip_sb3:
-        rows["SB3 DQN (RL Zoo)"] = [run_sb3(s) for s in seeds]
-    rows["rlpipe lander_dqn (MuJoCo)"] = [run_rlpipe("lander_dqn", s, []) for s in seeds]
+    runs = {
+        "rlpipe lunarlander_box2d_dqn": lambda seed: run_rlpipe(
+            "lunarlander_box2d_dqn", seed, box2d
+        ),
+        "SB3 DQN (RL Zoo)": None if args.skip_sb3 else run_sb3,
+        "rlpipe lander_dqn (MuJoCo)": lambda seed: run_rlpipe("lander_dqn", seed, []),
+    }
+    loads = []
+    for seed in seeds:  # interleaved by seed, so that compared runs meet the same load
+        for name, run in runs.items():
+            if run is not None:
+                rows.setdefault(name, []).append(run(seed))
+                loads.append(os.getloadavg()[1])
     for name, results in rows.items():
         for seed, r in zip(seeds, results):
             table.append(
@@ -176,6 +184,10 @@ def main() -> None:
             "final return",
         ],
         table,
+    )
+    body += (
+        f"\n\nLoad average (5 min) after each run: {min(loads):.1f} to {max(loads):.1f} "
+        f"(the machine was shared with other work; 2 cores)."
     )
     sb3 = rows.get("SB3 DQN (RL Zoo)")
     if sb3:
