@@ -37,7 +37,7 @@ def test_truncation_and_info():
     for _ in range(25):
         obs, reward, terminated, truncated, info = env.step(0)
         components = info["reward_components"]
-        assert set(components) == {"boundary", "heading", "vertical_speed", "outcome"}
+        assert set(components) == {"boundary", "heading", "vertical_speed", "time", "outcome"}
         assert sum(components.values()) == pytest.approx(reward, rel=1e-5, abs=1e-4)
         assert isinstance(info["success"], bool) and info["fuel_used"] == 0.0
         if terminated:

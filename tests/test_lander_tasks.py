@@ -77,3 +77,24 @@ def test_outcome_reward_pays_the_episode_end_by_its_verdict(task):
     assert np.all(outcome[paid["success"]] == 50.0)
     assert np.all(outcome[~paid["success"]] == -50.0)
     assert np.all(plain["terminal"][:, -1] == 0.0)
+
+
+@pytest.mark.parametrize("task", ["direct_landing", "stable_control"])
+def test_time_penalty_costs_every_step_and_nothing_else(task):
+    """rlpipe's time_penalty option: component "time" is -penalty on every step; the other
+    components, the episode ends and the verdicts stay those of the plain task."""
+    batch_plain = LanderBatch(8, task, seed=3)
+    batch_paid = LanderBatch(8, task, seed=3, time_penalty=0.5)
+    column = batch_paid.task.component_names.index("time")
+    rng = np.random.default_rng(0)
+    batch_plain.reset(), batch_paid.reset()
+    for _ in range(50):
+        action = rng.integers(0, batch_plain.task.num_actions, size=8)
+        plain, paid = batch_plain.step(action), batch_paid.step(action)
+        assert np.all(paid.components[:, column] == -0.5)
+        assert np.all(plain.components[:, column] == 0.0)
+        others = [i for i in range(paid.components.shape[1]) if i != column]
+        np.testing.assert_array_equal(paid.components[:, others], plain.components[:, others])
+        np.testing.assert_allclose(paid.reward, plain.reward - 0.5, atol=1e-5)
+        np.testing.assert_array_equal(paid.terminated, plain.terminated)
+    batch_plain.close(), batch_paid.close()

@@ -10,8 +10,11 @@ env:
     # The plain reward pays every step near the ground, so hovering beats touching down; the
     # paper's deltas telescope to R(touchdown) - R(start), which pays for a soft landing.
     delta_reward: true
-    # rlpipe's own addition: +100 for a soft touchdown, -100 for a crash or leaving the scene.
+    # rlpipe's own additions: +100 for a soft touchdown, -100 for a crash, leaving the scene or
+    # the time limit; and -1 per step, so that hovering cannot put off the -100 (with gamma
+    # 0.99 a -100 at the time limit is worth almost nothing at the start).
     outcome_reward: 100.0
+    time_penalty: 1.0
 algo:
   hidden: [128, 128]
   gamma: 0.99

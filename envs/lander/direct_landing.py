@@ -47,9 +47,10 @@ class DirectLandingTask(PaperTask):
     The paper's R = 0.5 log(1/dist) + 3 sin(theta) + log(1/|vy|) as components ``distance``
     (dist: height of the feet above the ground, px), ``heading`` and ``vertical_speed`` (px/s);
     distances under 1 px and speeds under 1 px/s count as 1. With ``delta_reward=True`` each
-    component is R_t - R_(t-1) (the paper's "delta of rewards"). Component ``outcome`` (0 unless
-    ``outcome_reward`` is set, an rlpipe option, not the paper's): +outcome_reward on the last
-    step of a successful episode, -outcome_reward on the last step of a failed one.
+    component is R_t - R_(t-1) (the paper's "delta of rewards"). Two components are rlpipe's
+    options, not the paper's, and 0 by default: ``time``, -time_penalty every step (so that
+    hovering until the time limit cannot put off a failure), and ``outcome``, +outcome_reward on
+    the last step of a successful episode, -outcome_reward on the last step of a failed one.
 
     ## Starting State
     x in [100, 400] px, y in [350, 450] px, |vx|, |vy| <= 20 px/s, tilt within 5 deg, not turning
@@ -65,11 +66,11 @@ class DirectLandingTask(PaperTask):
     ``max_steps`` (600 = 30 s), ``gravity`` (-50 px/s^2, in (-100, 0)), ``delta_reward`` (False),
     ``enable_wind`` (False), ``wind_power`` (3 N), ``turbulence_power`` (0.3 N m),
     ``fuel_capacity`` (None: unlimited; else seconds of full main-engine burn),
-    ``outcome_reward`` (0; in [0, 1000]).
+    ``outcome_reward`` (0; in [0, 1000]), ``time_penalty`` (0; in [0, 100]).
     """
 
     name = "direct_landing"
-    component_names = ("distance", "heading", "vertical_speed", "outcome")
+    component_names = ("distance", "heading", "vertical_speed", "time", "outcome")
     defaults = {
         "max_steps": 600,
         "gravity": GRAVITY_PX,
@@ -79,6 +80,7 @@ class DirectLandingTask(PaperTask):
         "turbulence_power": PAPER_TURBULENCE_POWER,
         "fuel_capacity": None,
         "outcome_reward": 0.0,
+        "time_penalty": 0.0,
     }
     start_x, start_y, start_speed = DIRECT_START_X, DIRECT_START_Y, START_SPEED
 

@@ -82,6 +82,10 @@ PAPER_OBSERVATIONS = (
 
 MAX_OUTCOME_REWARD = 1000.0
 """Upper bound of the outcome_reward option."""
+MAX_TIME_PENALTY = 100.0
+"""Upper bound of the time_penalty option (per control step)."""
+EXTRA_COMPONENTS = 2
+"""Components after the paper's own: "time" and "outcome" (rlpipe's options, 0 by default)."""
 
 
 class PaperTask(LanderTask):
@@ -116,7 +120,10 @@ class PaperTask(LanderTask):
         self.outcome_reward = opt.check_real(
             "outcome_reward", values["outcome_reward"], 0.0, MAX_OUTCOME_REWARD
         )
-        self._previous = np.zeros((self.num_envs, len(self.component_names) - 1))
+        self.time_penalty = opt.check_real(
+            "time_penalty", values["time_penalty"], 0.0, MAX_TIME_PENALTY
+        )
+        self._previous = np.zeros((self.num_envs, len(self.component_names) - EXTRA_COMPONENTS))
         self.total_mass = 0.0
 
     @property
@@ -193,7 +200,8 @@ class PaperTask(LanderTask):
         return obs
 
     def paper_reward(self, state: LanderState) -> np.ndarray:
-        """The paper's R(s) per component, (N, n_components - 1) float64 (all but "outcome")."""
+        """The paper's R(s) per component, (N, n_components - 2) float64 (all but "time" and
+        "outcome")."""
         raise NotImplementedError
 
     def start(self, index: np.ndarray, state: LanderState) -> np.ndarray:
@@ -204,9 +212,13 @@ class PaperTask(LanderTask):
         reward = self.paper_reward(state)
         value = reward - self._previous if self.delta_reward else reward
         self._previous = reward
-        # The last column, "outcome", is filled by the batch once it knows how the episode ends
-        # (a fuel-out is decided there): see outcome_components.
-        return np.concatenate([value, np.zeros((len(value), 1))], axis=1).astype(np.float32)
+        # "time": -time_penalty every step (rlpipe's option: waiting costs, so that a policy
+        # cannot put off a failure by hovering until the time limit). The last column,
+        # "outcome", is filled by the batch once it knows how the episode ends (a fuel-out is
+        # decided there): see outcome_components.
+        extra = np.zeros((len(value), EXTRA_COMPONENTS))
+        extra[:, 0] = -self.time_penalty
+        return np.concatenate([value, extra], axis=1).astype(np.float32)
 
     def outcome_components(
         self, components: np.ndarray, ended: np.ndarray, success: np.ndarray

@@ -39,8 +39,9 @@ class StableControlTask(PaperTask):
     The paper's R = -k + 3 sin(theta) + log(1/|vy|) with k = max{x, y, x', y'} / 10 - 25 (px;
     x' = 500 - x, y' = 500 - y, so k is 0 at the centre and 25 at an edge), as components
     ``boundary`` (-k), ``heading`` and ``vertical_speed``; speeds under 1 px/s count as 1.
-    ``delta_reward=True`` gives R_t - R_(t-1) per component. Component ``outcome``: as in
-    :class:`DirectLandingTask` (0 unless ``outcome_reward`` is set).
+    ``delta_reward=True`` gives R_t - R_(t-1) per component. Components ``time`` and
+    ``outcome``: as in :class:`DirectLandingTask` (0 unless ``time_penalty`` /
+    ``outcome_reward`` is set).
 
     ## Starting State
     Near the centre: x, y in [225, 275] px, |vx|, |vy| <= 10 px/s, tilt within 5 deg.
@@ -57,7 +58,7 @@ class StableControlTask(PaperTask):
     """
 
     name = "stable_control"
-    component_names = ("boundary", "heading", "vertical_speed", "outcome")
+    component_names = ("boundary", "heading", "vertical_speed", "time", "outcome")
     defaults = {**DirectLandingTask.defaults, "fuel_capacity": 20.0}
     start_x, start_y, start_speed = STABLE_START_X, STABLE_START_Y, START_SPEED / 2
 
