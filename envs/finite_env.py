@@ -19,8 +19,19 @@ def _check_observation(observation: str) -> None:
         raise ValueError(f"observation={observation!r}; allowed: one of {', '.join(OBSERVATIONS)}")
 
 
-def check_actions(action: np.ndarray, n_actions: int, mask: np.ndarray | None = None) -> None:
-    """Refuse out-of-range, non-integer or masked actions with one clear line."""
+def check_actions(
+    action: np.ndarray,
+    n_actions: int,
+    mask: np.ndarray | None = None,
+    shape: tuple[int, ...] | None = None,
+) -> None:
+    """Refuse actions of the wrong shape, out-of-range, non-integer or masked ones with one
+    clear line."""
+    if shape is not None and action.shape != shape:
+        raise ValueError(
+            f"action of shape {action.shape}; allowed: shape {shape} (one integer in "
+            f"[0, {n_actions}) per world)"
+        )
     integral = action.dtype.kind in "iu" or (
         action.dtype.kind == "f" and np.isfinite(action).all() and (action % 1 == 0).all()
     )
@@ -117,8 +128,10 @@ class FiniteEnv(EnvBase):
         )
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        action = tensordict.get("action").reshape(-1).cpu().numpy()
-        check_actions(action, self.mdp.n_actions, self.mdp.action_mask[self._state])
+        action = tensordict.get("action").cpu().numpy()
+        check_actions(
+            action, self.mdp.n_actions, self.mdp.action_mask[self._state], self._state.shape
+        )
         s, a = self._state, action.astype(np.int64)
         u = self._rng.random(len(s))[:, None]
         nxt = np.minimum((u > self._cum_p[s, a]).sum(axis=1), self.mdp.n_states - 1)
@@ -178,8 +191,9 @@ class FiniteGymEnv(gym.Env):
         return self._obs(), self._info()
 
     def step(self, action):
-        a = np.asarray(action).reshape(1)
-        check_actions(a, self.mdp.n_actions, self.mdp.action_mask[[self.state]])
+        a = np.asarray(action)
+        a = a.reshape(1) if a.size == 1 else a
+        check_actions(a, self.mdp.n_actions, self.mdp.action_mask[[self.state]], (1,))
         s, a = self.state, int(a[0])
         if self.mdp.terminal[s]:
             reward = float(self.mdp.expected_reward[s, a])

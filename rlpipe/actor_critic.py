@@ -37,6 +37,9 @@ def step(batch, loss, optim, params, max_grad_norm) -> dict[str, torch.Tensor]:
     optim.zero_grad(set_to_none=True)
     total.backward()
     norm = torch.nn.utils.clip_grad_norm_(params, max_grad_norm or float("inf"))
+    loop.refuse_nonfinite(
+        {"loss/total": total, "train/grad_norm": norm}, "lower algo.lr or set algo.max_grad_norm"
+    )
     optim.step()
     present = set(out.keys())
     metrics = {name: out[key].detach() for key, name in LOGGED.items() if key in present}
@@ -96,9 +99,10 @@ def train(session) -> dict:
         lr = algo.lr * max(1 - frames / total, 0.0) if algo.anneal_lr else algo.lr
         for group in run.optim.param_groups:
             group["lr"] = lr
-        run.progress["updates"] += update(
-            batch, loss, run.optim, run.params, algo, minibatches, run.window
-        )
+        with loop.at_frame(frames):
+            run.progress["updates"] += update(
+                batch, loss, run.optim, run.params, algo, minibatches, run.window
+            )
         if run.books.after_batch(frames, {"train/lr": lr}):
             break
     run.collector.shutdown()

@@ -12,10 +12,12 @@ A checkpoint is a dict saved with torch.save:
 
 from __future__ import annotations
 
+import contextlib
 import pickle
 import random
 import re
 import zipfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -58,10 +60,59 @@ def save(
         "state": state,
     }
     with atomic_open(path, "wb") as handle:
-        torch.save(payload, handle)
+        writer = _Writer(handle)
+        try:
+            torch.save(payload, writer)
+        except RuntimeError:
+            if writer.error is None:
+                raise
+            raise writer.error from None  # atomic_open turns it into one clear line
     for old in list_checkpoints(folder)[:-keep]:
         old.unlink(missing_ok=True)
     return path
+
+
+class _Writer:
+    """A file for torch.save that keeps the OSError of a failed write (disk full, file size
+    limit), which torch's zip writer reports only as an opaque RuntimeError."""
+
+    def __init__(self, handle):
+        self.handle, self.error = handle, None
+
+    def write(self, data) -> int:
+        try:
+            return self.handle.write(data)
+        except OSError as err:
+            self.error = err
+            raise
+
+    def flush(self) -> None:
+        self.handle.flush()
+
+
+def remove_partial_writes(folder: Path) -> list[Path]:
+    """Delete the temporary files of writes a kill interrupted (never a complete checkpoint)."""
+    stale = [p for p in folder.glob(".step_*.pt.*.tmp")] if folder.is_dir() else []
+    for path in stale:
+        path.unlink(missing_ok=True)
+    return stale
+
+
+@contextlib.contextmanager
+def restoring(path: Path | None) -> Iterator[None]:
+    """Around loading a checkpoint's state into the run's networks: a checkpoint whose shapes
+    or entries do not fit (another env, other network sizes) ends with one clear line."""
+    try:
+        yield
+    except (RuntimeError, KeyError, ValueError, IndexError) as err:
+        first = str(err).strip().splitlines()
+        detail = next((line.strip() for line in first[1:] if line.strip()), "") or (
+            first[0] if first else type(err).__name__
+        )
+        raise RlpipeError(
+            f"checkpoint {str(path)!r} does not fit this run ({detail}); allowed: a checkpoint "
+            "of the same env and network sizes (resume without changing env.* or algo.hidden)"
+        ) from None
 
 
 def list_checkpoints(folder: Path) -> list[Path]:

@@ -14,15 +14,8 @@ import torch
 from tensordict.nn import TensorDictSequential
 
 from rlpipe import components, loop, make
-from rlpipe.config import RlpipeError
 from rlpipe.dqn_parts import EpisodeStacks, Window, finite_q_table
-
-
-class NonFiniteError(RlpipeError):
-    """The loss or the gradient became NaN or infinite (a failure of the run, not of its input:
-    exit code 1)."""
-
-    exit_code = 1
+from rlpipe.loop import NonFiniteError
 
 
 def update(
@@ -36,13 +29,11 @@ def update(
     optim.zero_grad(set_to_none=True)
     value.backward()
     norm = torch.nn.utils.clip_grad_norm_(params, max_grad_norm or float("inf"))
-    if not (torch.isfinite(value) and torch.isfinite(norm)):
+    checked = {"loss/td": value, "train/grad_norm": norm}
+    if loop.first_nonfinite(checked) is not None:
         if not skip_nonfinite:
-            bad = "loss/td" if not torch.isfinite(value) else "train/grad_norm"
-            raise NonFiniteError(
-                f"{bad} is {float((value if bad == 'loss/td' else norm).detach())}; "
-                "allowed: finite values (lower algo.lr, set "
-                "algo.max_grad_norm, or algo.on_nonfinite=skip)"
+            loop.refuse_nonfinite(
+                checked, "lower algo.lr, set algo.max_grad_norm, or algo.on_nonfinite=skip"
             )
         optim.zero_grad(set_to_none=True)
         return {"train/skipped_batches": torch.tensor(1.0)}
@@ -70,7 +61,8 @@ def train(session) -> dict:
     progress = {"frames": session.start_frames, "episodes": 0, "updates": 0, "debt": 0.0}
     window = Window()
     if session.resume_state is not None:
-        _restore(session.resume_state, actor, loss, optim, explore, replay, progress, window)
+        with session.restoring():
+            _restore(session.resume_state, actor, loss, optim, explore, replay, progress, window)
     collector = components.collector(
         cfg, env, TensorDictSequential(actor, explore), progress["frames"]
     )
@@ -85,7 +77,7 @@ def train(session) -> dict:
     )
 
     def step(sample) -> None:
-        try:
+        with loop.at_frame(frames):
             out = update(
                 sample,
                 loss_fn,
@@ -94,8 +86,6 @@ def train(session) -> dict:
                 algo.max_grad_norm,
                 skip_nonfinite=algo.on_nonfinite == "skip",
             )
-        except NonFiniteError as err:
-            raise NonFiniteError(f"at frame {frames}: {err}") from None
         window.add(out)
         if out["train/skipped_batches"] > 0:
             return
@@ -181,3 +171,4 @@ def _step_exploration(algo, explore, replay, batch_frames, frames, cfg, progress
 
 
 ALGORITHM = make.Algorithm(train=train, policy=greedy_policy)
+__all__ = ["ALGORITHM", "NonFiniteError", "train", "update"]

@@ -29,21 +29,29 @@ def atomic_open(
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     except OSError as err:
-        raise RlpipeError(
-            f"cannot write {path}: {err.strerror}; allowed: a writable folder"
-        ) from None
-    os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual permissions
+        raise unwritable(path, err) from None
     try:
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual permissions
         with os.fdopen(fd, mode, **({} if "b" in mode else {"newline": newline})) as handle:
             yield handle
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as err:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(err, OSError):  # disk full, file size limit, folder gone: one clear line
+            raise unwritable(path, err) from None
         raise
     fsync_dir(path.parent)
+
+
+def unwritable(path: str | os.PathLike, err: OSError) -> RlpipeError:
+    """The error of a failed write: the file, the system's reason, what is needed."""
+    return RlpipeError(
+        f"cannot write {path}: {err.strerror or err}; allowed: a writable folder with free "
+        "space (the files written before are intact)"
+    )
 
 
 def fsync_dir(folder: str | os.PathLike) -> None:

@@ -6,13 +6,48 @@ The learning stays in each algorithm's loop (collect, update), readable top to b
 
 from __future__ import annotations
 
+import contextlib
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
+import torch
 from torchrl.envs import EnvBase, RewardSum, TransformedEnv
 
 from rlpipe import make
+from rlpipe.config import RlpipeError
 from rlpipe.evaluate import run_episodes, save_video
+
+
+class NonFiniteError(RlpipeError):
+    """The loss or the gradient became NaN or infinite (a failure of the run, not of its input:
+    exit code 1). The step is never applied, so the parameters and the last checkpoint stay
+    finite."""
+
+    exit_code = 1
+
+
+def first_nonfinite(values: dict[str, torch.Tensor]) -> str | None:
+    """The name of the first NaN or infinite value in ``values`` (metric name -> tensor)."""
+    return next((name for name, v in values.items() if not torch.isfinite(v).all()), None)
+
+
+def refuse_nonfinite(values: dict[str, torch.Tensor], advice: str) -> None:
+    """Raise NonFiniteError naming the metric if any value is NaN or infinite."""
+    bad = first_nonfinite(values)
+    if bad is not None:
+        raise NonFiniteError(
+            f"{bad} is {float(values[bad].detach().reshape(-1)[0])}; allowed: finite values "
+            f"({advice})"
+        )
+
+
+@contextlib.contextmanager
+def at_frame(frames: int) -> Iterator[None]:
+    """A NonFiniteError raised inside names the frame count (the metrics' step) it happened at."""
+    try:
+        yield
+    except NonFiniteError as err:
+        raise NonFiniteError(f"at frame {frames}: {err}") from None
 
 
 def with_episode_returns(env: EnvBase) -> TransformedEnv:

@@ -197,7 +197,8 @@ def start(session, env, eval_env, actor, critic, loss, reference=None) -> OnPoli
     progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
     window = Window()
     if session.resume_state is not None:
-        restore(session.resume_state, actor, critic, optim, progress, window)
+        with session.restoring():
+            restore(session.resume_state, actor, critic, optim, progress, window)
     collector = components.collector(session.cfg, env, actor, progress["frames"])
 
     def state(frames: int) -> dict:

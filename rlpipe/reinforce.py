@@ -38,6 +38,9 @@ def update(episodes, loss, optim, params, algo) -> dict[str, torch.Tensor]:
     optim.zero_grad(set_to_none=True)
     total.backward()
     norm = torch.nn.utils.clip_grad_norm_(params, algo.max_grad_norm or float("inf"))
+    loop.refuse_nonfinite(
+        {"loss/policy": total, "train/grad_norm": norm}, "lower algo.lr or set algo.max_grad_norm"
+    )
     optim.step()
     metrics = {
         "loss/policy": out["loss_actor"].detach(),
@@ -66,7 +69,8 @@ def train(session) -> dict:
         progress["episodes"] += window.add_episodes(batch)
         finished += stacks.push(batch)
         if len(finished) >= algo.episodes_per_update:
-            window.add(update(torch.cat(finished), loss, run.optim, run.params, algo))
+            with loop.at_frame(frames):
+                window.add(update(torch.cat(finished), loss, run.optim, run.params, algo))
             progress["updates"] += 1
             finished = []
         if run.books.after_batch(frames):

@@ -17,6 +17,7 @@ import torch
 
 from rlpipe import checkpoint
 from rlpipe.config import Composed, RlpipeError, compose_run
+from rlpipe.loop import NonFiniteError
 from rlpipe.runs import RunFolder
 from rlpipe.seeding import seed_everything
 from rlpipe.tracking import Tracker
@@ -32,6 +33,7 @@ class Session:
         self.experiment = composed.experiment
         self.resume_state: dict[str, Any] | None = resume["state"] if resume else None
         self.start_frames = resume["frames"] if resume else 0
+        self.resume_path = resume.get("path") if resume else None
         self._time_offset = resume["time_s"] if resume else 0.0
         self._t0 = time.perf_counter()
         self.signal: int | None = None
@@ -67,6 +69,11 @@ class Session:
         if self.signal is not None:  # a second Ctrl-C: stop at once
             raise KeyboardInterrupt
         self.signal = signum
+
+    def restoring(self):
+        """Around loading ``resume_state`` into the networks: a checkpoint that does not fit
+        them (another env, other sizes) ends with one clear line."""
+        return checkpoint.restoring(self.resume_path)
 
     @contextlib.contextmanager
     def evaluating(self):
@@ -134,8 +141,11 @@ def train(composed: Composed) -> int:
     resume_dir = composed.cfg.resume
     if resume_dir:
         run = RunFolder.open(resume_dir)
+        checkpoint.remove_partial_writes(run.checkpoints)  # left by a kill during a save
         latest = checkpoint.latest(run.checkpoints)
         payload = checkpoint.load(latest, composed.experiment) if latest else None
+        if payload is not None:
+            payload["path"] = latest
     else:
         run, payload = RunFolder.create(composed), None
     with run.discard_on_error() if not resume_dir else contextlib.nullcontext():
@@ -148,7 +158,14 @@ def train(composed: Composed) -> int:
             if not resume_dir
             else (contextlib.nullcontext())
         ):
-            result = ALGOS[composed.cfg.algo.name].train(session)
+            try:
+                result = ALGOS[composed.cfg.algo.name].train(session)
+            except NonFiniteError as err:
+                session.tracker.flush()  # the metrics up to the failure stay in metrics.csv
+                kept = checkpoint.latest(run.checkpoints)
+                raise NonFiniteError(
+                    f"{err}; the run stopped, its last good checkpoint: {kept or 'none yet'}"
+                ) from None
     finally:
         for s, h in handlers.items():
             signal.signal(s, h)

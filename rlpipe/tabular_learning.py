@@ -181,6 +181,10 @@ class TabularLearner:
         }
 
     def load_state_dict(self, state: dict) -> None:
+        if np.shape(state["Q"]) != self.Q.shape:
+            raise ValueError(
+                f"a Q-table of shape {np.shape(state['Q'])} for a world of shape {self.Q.shape}"
+            )
         self.Q, self.visits = np.array(state["Q"]), np.array(state["visits"])
         self.rng.bit_generator.state = state["rng"]
 

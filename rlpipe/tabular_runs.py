@@ -92,7 +92,8 @@ def train_learner(session) -> dict:
         cfg.algo, mdp.n_states, mdp.n_actions, cfg.seed, reference.policy_table
     )
     if session.resume_state is not None:
-        learner.load_state_dict(session.resume_state["learner"])
+        with session.restoring():
+            learner.load_state_dict(session.resume_state["learner"])
     frames = start = session.start_frames
     next_eval = _next(frames, cfg.eval.every_frames)
     next_save = _next(frames, cfg.checkpoint.every_frames)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 import sys
 import time
 import warnings
@@ -15,8 +16,8 @@ from typing import Any
 
 from tqdm import tqdm
 
-from rlpipe.config import LoggerConfig, RlpipeError
-from rlpipe.fileio import atomic_open
+from rlpipe.config import LoggerConfig
+from rlpipe.fileio import atomic_open, unwritable
 from rlpipe.runs import RunFolder
 
 
@@ -51,12 +52,15 @@ class MetricsCSV:
             return
         try:
             with open(self.path, "a", newline="") as handle:
-                csv.DictWriter(handle, self.columns).writerow(row)
+                size = handle.tell()
+                try:
+                    csv.DictWriter(handle, self.columns).writerow(row)
+                    handle.flush()
+                except OSError:
+                    handle.truncate(size)  # a disk that filled mid-row: drop the partial row
+                    raise
         except OSError as err:
-            raise RlpipeError(
-                f"cannot write {self.path}: {err.strerror}; allowed: a writable "
-                "run folder with free space"
-            ) from None
+            raise unwritable(self.path, err) from None
 
     def _rewrite(self) -> None:
         with atomic_open(self.path, "w") as handle:
@@ -73,6 +77,9 @@ class WandbRun:
         if cfg.wandb.mode == "disabled":
             return
         meta = run.meta()
+        # One id for the online attempt and its offline fallback, kept in run.json: a resumed
+        # run and a later `wandb sync` continue the same W&B run.
+        run_id = meta.get("wandb_id") or _new_wandb_id()
         kwargs = dict(
             dir=str(run.path),
             project=cfg.wandb.project,
@@ -81,7 +88,7 @@ class WandbRun:
             tags=list(cfg.wandb.tags),
             name=run.path.name,
             config=config,
-            id=meta.get("wandb_id"),
+            id=run_id,
             resume="allow",
         )
         for mode in dict.fromkeys([cfg.wandb.mode, "offline"]):  # online falls back to offline
@@ -122,8 +129,15 @@ class WandbRun:
         self.run = None
 
 
-WANDB_INIT_TIMEOUT = 30.0
-"""Seconds W&B may take to start a run before rlpipe goes on without it (or offline)."""
+WANDB_INIT_TIMEOUT = float(os.environ.get("RLPIPE_WANDB_INIT_TIMEOUT", "30"))
+"""Seconds W&B may take to start a run before rlpipe goes on without it (or offline);
+the environment variable RLPIPE_WANDB_INIT_TIMEOUT overrides it."""
+
+
+def _new_wandb_id() -> str:
+    import wandb
+
+    return wandb.util.generate_id()
 
 
 def _wandb_init(mode: str, kwargs: dict[str, Any]):
