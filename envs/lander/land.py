@@ -22,8 +22,10 @@ LEG_DOWN = 18.0 / 30.0
 X_SCALE = terrain.SCENE_WIDTH / 2
 Y_SCALE = terrain.SCENE_HEIGHT / 2
 ANGULAR_VELOCITY_SCALE = 20.0 / FPS
-#: Gymnasium's observation bounds (v3).
-OBSERVATION_BOUND = np.array([2.5, 2.5, 10.0, 10.0, 2 * np.pi, 10.0, 1.0, 1.0], np.float32)
+#: Gymnasium's observation bounds (v3), except the angle's: it is not wrapped (as in Gymnasium),
+#: so a lander spinning more than a turn passes Gymnasium's 2 pi (bench/soak.py counted 3,974
+#: such observations in 5 million random-policy steps); the Box must hold every observation.
+OBSERVATION_BOUND = np.array([2.5, 2.5, 10.0, 10.0, np.inf, 10.0, 1.0, 1.0], np.float32)
 #: Gymnasium's reward: shaping potential weights, engine costs per frame, terminal rewards.
 SHAPING_WEIGHT = 100.0  # per unit of distance, of speed and of |angle| (observation units)
 LEG_CONTACT_REWARD = 10.0  # per leg on the ground

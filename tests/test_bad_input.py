@@ -1,0 +1,255 @@
+"""Bad input beyond the config table of test_config_errors.py: more configs, broken run folders
+and checkpoints (one line, exit 2, the folder untouched), invalid actions for every env and
+malformed FiniteMDP arrays (one-line ValueError naming what is allowed).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import shutil
+from contextlib import redirect_stderr
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from conftest import cli, rlpipe
+from rlpipe import checkpoint
+from rlpipe.envs import FiniteMDP, LanderEnv, MarsRover
+
+DQN = "experiment=mars_rover_dqn"
+BAD_CONFIG = [
+    # (arguments, words the one error line must contain)
+    ([DQN, "algo.buffer_size=10"], ["algo.buffer_size", "10", ">= algo.batch_size (64)"]),
+    ([DQN, "algo.lr=-1"], ["algo.lr", "-1", "> 0.0"]),
+    ([DQN, "algo.gamma=-0.5"], ["algo.gamma", "-0.5", "(0.0, 1.0]"]),
+    ([DQN, "algo.epsilon_start=1.5"], ["algo.epsilon_start", "1.5", "[0.0, 1.0]"]),
+    ([DQN, "algo.epsilon_end=-0.1"], ["algo.epsilon_end", "-0.1", "[0.0, 1.0]"]),
+    ([DQN, "algo.hidden=abc"], ["algo.hidden", "abc", "list"]),
+    ([DQN, "algo.hidden=[32,0]"], ["algo.hidden", "[32, 0]", ">= 1"]),
+    ([DQN, "env.num_envs=0"], ["env.num_envs", "0", ">= 1"]),
+    ([DQN, "eval.goal_fraction=0.5"], ["eval.goal_fraction", "0.5", "null unless"]),
+    (["experiment=lander_dqn", "env.num_envs=0"], ["env.num_envs", "0", ">= 1"]),
+    (["experiment=lander_dqn", "env.task=fly"], ["env.task", "fly", "land"]),
+    (["experiment=lander_dqn", "+env.options.gravity=abc"], ["env.options", "gravity"]),
+    (["experiment=cartpole_reinforce", "env.id=NoSuchEnv-v0"], ["env.id", "NoSuchEnv-v0", "id"]),
+    (
+        ["experiment=lander_ppo", "algo.minibatch_size=100000", "collector.total_frames=600"],
+        ["algo.minibatch_size", "100000", "frames_per_batch"],
+    ),
+    (["experiment=walker_reinforce", "env.start=42"], ["env.start", "42", "allowed"]),
+]
+
+
+@pytest.mark.parametrize(("args", "words"), BAD_CONFIG, ids=[" ".join(a) for a, _ in BAD_CONFIG])
+def test_bad_config_is_one_clear_line(args, words, in_tmp, capsys):
+    code = cli("train", *args, f"run_dir={in_tmp / 'run'}", "logger.wandb.mode=disabled")
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1, err
+    assert err[0].startswith("rlpipe: error: ")
+    for word in words:
+        assert word in err[0], (word, err[0])
+    assert not (in_tmp / "run").exists() and not (in_tmp / "runs").exists()
+
+
+def test_run_dir_below_a_regular_file(in_tmp, capsys):
+    """A run folder that cannot be created (its parent is a file: refused as root too)."""
+    (in_tmp / "file").write_text("not a folder")
+    code = cli("train", "experiment=mars_rover_value_iteration", f"run_dir={in_tmp}/file/run")
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "cannot be created" in err[0], err
+    assert (in_tmp / "file").read_text() == "not a folder"
+
+
+# ---------------------------------------------------------------- broken run folders
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """Two finished runs (DQN and Q-learning on the Mars rover), W&B off."""
+    root = tmp_path_factory.mktemp("finished")
+    for name, experiment in (("dqn", DQN), ("q", "experiment=mars_rover_q_learning")):
+        code = cli(
+            "train",
+            experiment,
+            f"run_dir={root / name}",
+            "collector.total_frames=1024",
+            "checkpoint.every_frames=512",
+            "eval.episodes=3",
+            "eval.num_envs=3",
+            "logger.wandb.mode=disabled",
+        )
+        assert code == 0
+    return root
+
+
+def _truncate_latest(run: Path) -> None:
+    latest = checkpoint.latest(run / "checkpoints")
+    latest.write_bytes(latest.read_bytes()[: latest.stat().st_size // 2])
+
+
+def _foreign_checkpoint(run: Path, other: Path) -> None:
+    shutil.copy(checkpoint.latest(other / "checkpoints"), run / "checkpoints" / "step_9999999.pt")
+
+
+def _not_a_checkpoint(run: Path, other: Path) -> None:
+    torch.save([1, 2, 3], run / "checkpoints" / "step_9999999.pt")
+
+
+BROKEN = [
+    # (what is done to a copy of the DQN run, extra resume overrides, words of the error line)
+    ("run.json removed", lambda r, o: (r / "run.json").unlink(), [], ["has no run.json"]),
+    ("config.yaml removed", lambda r, o: (r / "config.yaml").unlink(), [], ["has no config.yaml"]),
+    ("run.json corrupt", lambda r, o: (r / "run.json").write_text("{oops"), [], ["corrupt"]),
+    ("checkpoint truncated", lambda r, o: _truncate_latest(r), [], ["unreadable", "complete"]),
+    ("checkpoint of another experiment", _foreign_checkpoint, [], ["belongs to experiment"]),
+    ("file that is no checkpoint", _not_a_checkpoint, [], ["not an rlpipe checkpoint"]),
+    ("other network sizes", lambda r, o: None, ["algo.hidden=[8]"], ["does not fit", "size"]),
+    ("other observation shape", lambda r, o: None, ["env.observation=index"], ["does not fit"]),
+]
+
+
+def _contents(folder: Path) -> dict[str, str]:
+    return {
+        str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
+
+
+@pytest.mark.parametrize(("name", "damage", "extra", "words"), BROKEN, ids=[b[0] for b in BROKEN])
+def test_broken_run_folder_is_refused_untouched(name, damage, extra, words, finished, tmp_path):
+    run = tmp_path / "dqn"
+    shutil.copytree(finished / "dqn", run)
+    damage(run, finished / "q")
+    before = _contents(run)
+    commands = [["train", f"resume={run}", *extra]] + ([] if extra else [["eval", str(run)]])
+    for command in commands:
+        buffer = io.StringIO()
+        with redirect_stderr(buffer):
+            code = cli(*command)
+        err = buffer.getvalue().strip().splitlines()
+        assert code == 2 and len(err) == 1, (command, err)
+        for word in words:
+            assert word in err[0], (word, err[0])
+        assert _contents(run) == before, command
+
+
+def test_truncated_checkpoint_in_a_real_process(finished, tmp_path):
+    """The console script itself: exit 2, one line, no traceback, for a damaged checkpoint."""
+    run = tmp_path / "dqn"
+    shutil.copytree(finished / "dqn", run)
+    _truncate_latest(run)
+    result = rlpipe("train", f"resume={run}", cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0, result.stderr
+    assert "unreadable" in result.stderr and "Traceback" not in result.stderr
+
+
+# ---------------------------------------------------------------- invalid actions
+NAN = float("nan")
+
+
+def _finite_torchrl(action):
+    env = MarsRover().torchrl_env(3, seed=0)
+    env.step(env.reset().set("action", action))
+
+
+def _finite_gym(action):
+    env = gym.make("rlpipe/MarsRover-v0").unwrapped
+    env.reset(seed=0)
+    env.step(action)
+
+
+def _lander(action, continuous=False):
+    env = LanderEnv(3, seed=0, continuous=continuous)
+    try:
+        env.step(env.reset().set("action", action))
+    finally:
+        env.close()
+
+
+def _lander_gym(action, env_id="rlpipe/Lander-v0"):
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=0)
+    try:
+        env.step(action)
+    finally:
+        env.close()
+
+
+BAD_ACTIONS = [
+    # (id, call, words of the one-line ValueError)
+    ("finite out of range", lambda: _finite_torchrl(torch.tensor([0, 5, 1])), ["[0, 2)"]),
+    ("finite negative", lambda: _finite_torchrl(torch.tensor([-1, 0, 0])), ["[0, 2)"]),
+    ("finite wrong shape", lambda: _finite_torchrl(torch.zeros(3, 2, dtype=torch.long)), ["(3,)"]),
+    ("finite fraction", lambda: _finite_torchrl(torch.tensor([0.5, 1.0, 0.0])), ["integers"]),
+    ("finite NaN", lambda: _finite_torchrl(torch.tensor([NAN, 1.0, 0.0])), ["integers"]),
+    ("finite gym out of range", lambda: _finite_gym(7), ["[0, 2)"]),
+    ("finite gym wrong shape", lambda: _finite_gym([0, 1]), ["shape (1,)"]),
+    ("finite gym NaN", lambda: _finite_gym(NAN), ["integers"]),
+    ("lander out of range", lambda: _lander(torch.tensor([0, 4, 1])), ["0..3"]),
+    ("lander negative", lambda: _lander(torch.tensor([0, -1, 1])), ["0..3"]),
+    ("lander float dtype", lambda: _lander(torch.tensor([0.0, 1.0, 1.0])), ["integer", "(3,)"]),
+    ("lander NaN", lambda: _lander(torch.tensor([NAN, 1.0, 1.0])), ["integer"]),
+    ("continuous NaN", lambda: _lander(torch.tensor([[0, NAN]] * 3), True), ["[-1, 1]"]),
+    ("continuous inf", lambda: _lander(torch.tensor([[0, np.inf]] * 3), True), ["[-1, 1]"]),
+    ("continuous out of range", lambda: _lander(torch.tensor([[0, 2.0]] * 3), True), ["[-1, 1]"]),
+    ("continuous wrong shape", lambda: _lander(torch.zeros(3, 3), True), ["shape (3, 2)"]),
+    ("continuous int dtype", lambda: _lander(torch.zeros(3, 2, dtype=torch.long), True), ["float"]),
+    ("lander gym out of range", lambda: _lander_gym(4), ["0..3"]),
+    ("lander gym NaN", lambda: _lander_gym(np.float32(NAN)), ["integer"]),
+    ("lander gym wrong shape", lambda: _lander_gym([0, 1]), ["shape (1,)"]),
+    (
+        "lander gym continuous NaN",
+        lambda: _lander_gym(np.array([0, NAN], np.float32), "rlpipe/LanderContinuous-v0"),
+        ["[-1, 1]"],
+    ),
+]
+
+
+@pytest.mark.parametrize(("name", "call", "words"), BAD_ACTIONS, ids=[b[0] for b in BAD_ACTIONS])
+def test_invalid_action_is_one_clear_value_error(name, call, words):
+    with pytest.raises(ValueError) as caught:
+        call()
+    message = str(caught.value)
+    assert "\n" not in message
+    for word in words:
+        assert word in message, (word, message)
+
+
+# ---------------------------------------------------------------- malformed FiniteMDP arrays
+P2 = np.array([[[1.0, 0.0], [0.0, 1.0]], [[0.0, 1.0], [1.0, 0.0]]])  # 2 states, 2 actions
+R2 = np.zeros((2, 2))
+BAD_MDPS = [
+    # (id, keyword arguments, words of the one-line ValueError)
+    ("P not 3-d", {"P": np.ones((2, 2)), "R": R2}, ["P has shape", "[S, A, S]"]),
+    ("P not square", {"P": np.ones((2, 2, 3)) / 3, "R": R2}, ["[S, A, S]"]),
+    ("P negative", {"P": P2 * -1, "R": R2}, ["probabilities >= 0"]),
+    ("P rows", {"P": P2 * 0.5, "R": R2}, ["sums to 0.5", "sum to 1"]),
+    ("P not numeric", {"P": [["a"]], "R": R2}, ["P is not numeric"]),
+    ("P NaN", {"P": P2 * np.nan, "R": R2}, ["P holds NaN"]),
+    ("R shape", {"P": P2, "R": np.zeros(3)}, ["R has shape", "(2, 2, 2) or (2, 2)"]),
+    ("R inf", {"P": P2, "R": R2 + np.inf}, ["R holds NaN or inf"]),
+    ("terminal dtype", {"P": P2, "R": R2, "terminal": [0, 1]}, ["terminal", "bool [2]"]),
+    ("mask shape", {"P": P2, "R": R2, "action_mask": np.ones(2, bool)}, ["bool (2, 2)"]),
+    (
+        "mask row empty",
+        {"P": P2, "R": R2, "action_mask": np.array([[True, True], [False, False]])},
+        ["allows no action"],
+    ),
+    ("start out of range", {"P": P2, "R": R2, "start": 5}, ["state index in [0, 2)"]),
+    ("start not a distribution", {"P": P2, "R": R2, "start": [0.3, 0.3]}, ["distribution"]),
+    ("all terminal", {"P": P2, "R": R2, "terminal": np.ones(2, bool)}, ["explicit start"]),
+]
+
+
+@pytest.mark.parametrize(("name", "kwargs", "words"), BAD_MDPS, ids=[b[0] for b in BAD_MDPS])
+def test_malformed_finite_mdp_is_one_clear_value_error(name, kwargs, words):
+    with pytest.raises(ValueError) as caught:
+        FiniteMDP(**kwargs)
+    message = str(caught.value)
+    assert "\n" not in message
+    for word in words:
+        assert word in message, (word, message)

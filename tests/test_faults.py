@@ -1,0 +1,373 @@
+"""Faults a run survives, each with the real `rlpipe` command in a subprocess: kill -9 and resume,
+a kill during a checkpoint write, SIGINT/SIGTERM, NaN losses, a full disk, an unreachable W&B."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import resource
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+import yaml
+
+from conftest import cli
+from rlpipe import checkpoint
+
+EXE = str(Path(sys.executable).with_name("rlpipe"))
+DQN = [
+    "experiment=mars_rover_dqn",
+    "logger.every_frames=256",
+    "checkpoint.every_frames=1024",
+    "eval.every_frames=4096",
+    "eval.episodes=3",
+    "eval.num_envs=3",
+    "logger.progress=never",
+]
+QUIET = {"WANDB_SILENT": "true", "MUJOCO_GL": "osmesa"}
+
+
+def start(*args: str, cwd: Path, env: dict | None = None, **popen) -> subprocess.Popen:
+    """The real console script in the background (output to files: no pipe can fill up)."""
+    out = open(cwd / "stdout.txt", "w")  # noqa: SIM115 - closed with the process
+    err = open(cwd / "stderr.txt", "w")  # noqa: SIM115
+    return subprocess.Popen(
+        [EXE, *args],
+        cwd=cwd,
+        stdin=subprocess.DEVNULL,
+        stdout=out,
+        stderr=err,
+        env={**os.environ, **QUIET, **(env or {})},
+        **popen,
+    )
+
+
+def run(*args: str, cwd: Path, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
+    proc = start(*args, cwd=cwd, **kwargs)
+    proc.wait(timeout=timeout)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, "", stderr_of(cwd))
+
+
+def stderr_of(cwd: Path) -> str:
+    return (cwd / "stderr.txt").read_text()
+
+
+def error_lines(stderr: str) -> list[str]:
+    """rlpipe's own error lines (TorchRL logs INFO lines to stderr too)."""
+    return [line for line in stderr.splitlines() if line.startswith("rlpipe: error:")]
+
+
+def wait_until(predicate, proc: subprocess.Popen, timeout: float = 120, poll: float = 0.02):
+    """Poll ``predicate`` while ``proc`` runs; its first truthy value."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        if proc.poll() is not None:
+            raise AssertionError(f"rlpipe ended early ({proc.returncode}) before the condition")
+        time.sleep(poll)
+    proc.kill()
+    raise AssertionError("timed out waiting for the run")
+
+
+def checkpoint_frames(folder: Path) -> list[int]:
+    return [int(p.stem.split("_")[1]) for p in checkpoint.list_checkpoints(folder / "checkpoints")]
+
+
+def rows(path: Path) -> list[dict]:
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def steps(path: Path) -> list[int]:
+    return [int(r["step"]) for r in rows(path)]
+
+
+def without_time(row: dict) -> dict:
+    """A metrics row without its wall-clock columns (time/*), which no seed fixes."""
+    return {k: v for k, v in row.items() if not k.startswith("time/") and v != ""}
+
+
+def test_kill_9_then_resume_continues_from_the_last_checkpoint(tmp_path):
+    folder = tmp_path / "run"
+    common = [*DQN, "checkpoint.replay_buffer=true", "checkpoint.keep=10"]
+    proc = start(
+        "train", *common, f"run_dir={folder}", "collector.total_frames=1000000", cwd=tmp_path
+    )
+    wait_until(lambda: any(f >= 2048 for f in checkpoint_frames(folder)), proc)
+    proc.send_signal(signal.SIGKILL)
+    assert proc.wait(timeout=30) == -signal.SIGKILL
+    saved = checkpoint_frames(folder)[-1]  # what survives the kill
+    before = {int(r["step"]): r for r in rows(folder / "metrics.csv")}
+    wandb_id = json.loads((folder / "run.json").read_text())["wandb_id"]
+    kept = tmp_path / "resumed_from.pt"
+    shutil.copy(checkpoint.latest(folder / "checkpoints"), kept)
+    total = saved + 3072
+
+    # The same run without a kill, to the same total: what the resumed run must agree with.
+    reference = tmp_path / "reference"
+    assert (
+        cli(
+            "train",
+            *common,
+            f"run_dir={reference}",
+            f"collector.total_frames={total}",
+            "logger.wandb.mode=disabled",
+        )
+        == 0
+    )
+    expected = {int(r["step"]): r for r in rows(reference / "metrics.csv")}
+
+    result = run("train", f"resume={folder}", f"collector.total_frames={total}", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    after = rows(folder / "metrics.csv")
+    logged = [int(r["step"]) for r in after]
+    # No duplicate and no missing step: the same logging grid as the uninterrupted run.
+    assert logged == sorted(expected)
+    for row in after:
+        step = int(row["step"])
+        if step <= saved:  # written before the kill: intact, and as the reference wrote them
+            assert without_time(row) == without_time(expected[step]), step
+            assert without_time(row) == without_time(before[step]), step
+        else:  # after the resume: counters, epsilon and replay memory carried on
+            for key in ("train/epsilon", "train/updates", "train/episodes"):
+                if key == "train/episodes":
+                    assert int(float(row[key])) > int(float(expected[saved][key])), step
+                else:
+                    assert row[key] == expected[step][key], (step, key)
+    summary = json.loads((folder / "summary.json").read_text())
+    assert (
+        summary["train/frames"]
+        == json.loads((reference / "summary.json").read_text())["train/frames"]
+    )
+    # The optimizer carried on: Adam's step count at the end is the uninterrupted run's.
+    final = checkpoint.load(checkpoint.latest(folder / "checkpoints"))["state"]
+    ref_final = checkpoint.load(checkpoint.latest(reference / "checkpoints"))["state"]
+    adam_steps = [int(s["step"]) for s in final["optimizer"]["state"].values()]
+    assert adam_steps == [int(s["step"]) for s in ref_final["optimizer"]["state"].values()]
+    # The replay memory carried on: it holds frames from before the kill too.
+    assert final["replay"]["_storage"]["_len"] == min(total, 10_000) > total - saved
+    _assert_restores_everything(folder, kept)
+    # The same W&B run: run.json keeps its id and both offline runs carry it.
+    assert json.loads((folder / "run.json").read_text())["wandb_id"] == wandb_id
+    offline = sorted((folder / "wandb").glob("offline-run-*"))
+    assert len(offline) == 2 and all(p.name.endswith(wandb_id) for p in offline)
+
+
+def _assert_restores_everything(folder: Path, path: Path) -> None:
+    """What resume does with the checkpoint (dqn._restore into freshly built parts) gives back
+    the networks, the target network (not a copy of the online one), the optimizer, epsilon,
+    the replay memory and the counters."""
+    from rlpipe import components, dqn, make
+    from rlpipe.dqn_parts import Window
+    from rlpipe.session import compose_resume
+
+    cfg = compose_resume(str(folder), []).cfg
+    saved = checkpoint.load(path)["state"]
+    env = make.make_env(cfg.env)
+    actor = components.q_actor(cfg.algo, env)
+    explore = components.exploration(cfg.algo, env)
+    loss = components.dqn_loss(cfg.algo, actor)
+    optim = components.optimizer(cfg.algo, loss)
+    replay = components.replay_buffer(cfg.algo, cfg.collector.total_frames)
+    progress, window = {"frames": 0, "episodes": 0, "updates": 0, "debt": 0.0}, Window()
+    dqn._restore(saved, actor, loss, optim, explore, replay, progress, window)
+    again = dqn.state(
+        cfg, actor, loss, optim, explore, replay, progress, window, saved["progress"]["frames"]
+    )
+    for key, value in saved["loss"].items():
+        assert torch.equal(again["loss"][key], value), key
+    online = [v for k, v in saved["loss"].items() if k.startswith("value_network")]
+    target = [v for k, v in saved["loss"].items() if k.startswith("target_value")]
+    assert target and any(not torch.equal(a, b) for a, b in zip(online, target))
+    assert again["optimizer"]["state"][0]["step"] == saved["optimizer"]["state"][0]["step"] > 0
+    assert again["epsilon"] == saved["epsilon"] < cfg.algo.epsilon_start
+    assert again["progress"] == saved["progress"]
+    assert len(replay) == saved["replay"]["_storage"]["_len"] > 0
+
+
+def test_kill_during_a_checkpoint_write_keeps_the_previous_one(tmp_path):
+    """SIGKILL while a large replay buffer is being saved: the temporary file is left, the
+    previous checkpoint is intact and loads, and resume works (and removes the partial file)."""
+    folder = tmp_path / "run"
+    args = [
+        *DQN,
+        "checkpoint.replay_buffer=true",
+        "algo.buffer_size=400000",
+        "collector.init_random_frames=100000000",  # collect only: the buffer grows fast
+        "collector.frames_per_batch=1024",
+        "checkpoint.every_frames=65536",
+        "logger.every_frames=65536",
+        "eval.every_frames=100000000",
+        "logger.wandb.mode=disabled",
+    ]
+    proc = start(
+        "train", *args, f"run_dir={folder}", "collector.total_frames=10000000", cwd=tmp_path
+    )
+    ckpts = folder / "checkpoints"
+
+    def second_save_under_way():
+        return checkpoint.latest(ckpts) is not None and list(ckpts.glob(".step_*.tmp"))
+
+    wait_until(second_save_under_way, proc, poll=0.002)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    partial = list(ckpts.glob(".step_*.tmp"))
+    assert partial, "the kill came after the write completed; nothing was exercised"
+    good = checkpoint.latest(ckpts)
+    payload = checkpoint.load(good, "mars_rover_dqn")
+    assert payload["frames"] == int(good.stem.split("_")[1])
+    with pytest.raises(Exception):  # noqa: B017 - whatever torch says, the partial file is junk
+        torch.load(partial[0], weights_only=False)
+
+    total = payload["frames"] + 2048
+    result = run("train", f"resume={folder}", f"collector.total_frames={total}", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert not list(ckpts.glob(".step_*.tmp"))
+    assert checkpoint.load(checkpoint.latest(ckpts))["frames"] >= total
+    assert json.loads((folder / "summary.json").read_text())["train/frames"] >= total
+
+
+@pytest.mark.parametrize(
+    ("sig", "experiment"),
+    [
+        (signal.SIGINT, "mars_rover_dqn"),
+        (signal.SIGTERM, "mars_rover_dqn"),
+        (signal.SIGTERM, "mars_rover_q_learning"),
+    ],
+    ids=["sigint-dqn", "sigterm-dqn", "sigterm-q_learning"],
+)
+def test_signal_writes_a_final_checkpoint_and_summary(sig, experiment, tmp_path):
+    folder = tmp_path / "run"
+    args = [f"experiment={experiment}", *DQN[1:], "logger.wandb.mode=disabled"]
+    total = 100_000_000
+    proc = start(
+        "train", *args, f"run_dir={folder}", f"collector.total_frames={total}", cwd=tmp_path
+    )
+    wait_until(lambda: checkpoint_frames(folder), proc)
+    proc.send_signal(sig)
+    code = proc.wait(timeout=120)
+    assert code == {signal.SIGINT: 130, signal.SIGTERM: 143}[sig]
+    assert "Traceback" not in stderr_of(tmp_path)
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["run/interrupted_by"] == signal.Signals(sig).name
+    assert 0 < summary["train/frames"] < total
+    last = checkpoint.latest(folder / "checkpoints")
+    assert checkpoint.load(last, experiment)["frames"] == summary["train/frames"]
+    assert max(steps(folder / "metrics.csv")) <= summary["train/frames"]
+
+
+NAN_DQN = [*DQN, "logger.wandb.mode=disabled", "algo.lr=1e30", "algo.max_grad_norm=null"]
+
+
+def test_nonfinite_loss_stops_naming_step_and_metric(tmp_path):
+    """An absurd learning rate makes the Q-values overflow: the run stops with exit 1 and one
+    line naming the frame and the metric; the checkpoint from before the blow-up is kept."""
+    folder = tmp_path / "run"
+    result = run(
+        "train",
+        *NAN_DQN,
+        f"run_dir={folder}",
+        "checkpoint.every_frames=256",
+        "collector.total_frames=4096",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 1
+    assert "Traceback" not in result.stderr
+    (line,) = error_lines(result.stderr)
+    assert "at frame" in line and "loss/td is" in line and "on_nonfinite=skip" in line
+    frame = int(line.split("at frame ")[1].split(":")[0])
+    last = checkpoint.latest(folder / "checkpoints")
+    assert str(last) in line
+    payload = checkpoint.load(last, "mars_rover_dqn")
+    assert payload["frames"] < frame
+    assert all(torch.isfinite(v).all() for v in payload["state"]["actor"].values())
+    assert not (folder / "summary.json").exists()
+
+
+def test_nonfinite_loss_skips_the_batch_when_asked(tmp_path):
+    folder = tmp_path / "run"
+    result = run(
+        "train",
+        *NAN_DQN,
+        f"run_dir={folder}",
+        "algo.on_nonfinite=skip",
+        "collector.total_frames=2048",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr
+    skipped = [float(r["train/skipped_batches"] or 0) for r in rows(folder / "metrics.csv")]
+    assert max(skipped) > 0
+    assert json.loads((folder / "summary.json").read_text())["train/frames"] >= 2048
+
+
+def _limit_file_size(limit: int):
+    def apply():
+        # RLIMIT_FSIZE binds root too (unlike chmod): writes past it fail with EFBIG, the way a
+        # full disk fails them with ENOSPC. Python ignores SIGXFSZ, so write() raises.
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    return apply
+
+
+def test_full_disk_is_one_clear_error_and_no_corrupt_file(tmp_path):
+    """Files may not grow past 200 kB (a full disk, as root or not): the first checkpoint with the
+    replay buffer cannot be written; the run ends with one line and every file left is whole."""
+    folder = tmp_path / "run"
+    result = run(
+        "train",
+        *DQN,
+        "logger.wandb.mode=disabled",
+        "checkpoint.replay_buffer=true",
+        f"run_dir={folder}",
+        "collector.total_frames=4096",
+        cwd=tmp_path,
+        preexec_fn=_limit_file_size(200_000),
+    )
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    (line,) = error_lines(result.stderr)
+    assert "cannot write" in line and "step_" in line and "File too large" in line
+    assert not [p for p in folder.rglob("*") if p.name.endswith(".tmp")]
+    yaml.safe_load((folder / "config.yaml").read_text())
+    json.loads((folder / "run.json").read_text())
+    with open(folder / "metrics.csv", newline="") as handle:
+        table = list(csv.reader(handle))
+    assert len(table) > 1 and all(len(r) == len(table[0]) for r in table)
+    for path in checkpoint.list_checkpoints(folder / "checkpoints"):
+        checkpoint.load(path, "mars_rover_dqn")
+
+
+def test_unreachable_wandb_falls_back_to_offline(tmp_path):
+    """Online W&B with nothing listening at the server address: the run starts offline after the
+    init timeout, finishes, and writes its CSV; the offline run keeps the id in run.json."""
+    folder = tmp_path / "run"
+    t0 = time.monotonic()
+    result = run(
+        "train",
+        "experiment=mars_rover_value_iteration",
+        f"run_dir={folder}",
+        "logger.wandb.mode=online",
+        cwd=tmp_path,
+        timeout=90,
+        env={
+            "WANDB_BASE_URL": "http://127.0.0.1:9",
+            "WANDB_API_KEY": "0" * 40,
+            "RLPIPE_WANDB_INIT_TIMEOUT": "5",
+        },
+    )
+    assert result.returncode == 0, result.stderr
+    assert time.monotonic() - t0 < 60
+    assert "W&B online run could not start" in result.stderr
+    assert len(rows(folder / "metrics.csv")) > 0
+    assert "eval/mean_return" in json.loads((folder / "summary.json").read_text())
+    wandb_id = json.loads((folder / "run.json").read_text())["wandb_id"]
+    assert list((folder / "wandb").glob(f"offline-run-*-{wandb_id}"))
