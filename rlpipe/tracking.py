@@ -77,9 +77,6 @@ class WandbRun:
         if cfg.wandb.mode == "disabled":
             return
         meta = run.meta()
-        # One id for the online attempt and its offline fallback, kept in run.json: a resumed
-        # run and a later `wandb sync` continue the same W&B run.
-        run_id = meta.get("wandb_id") or _new_wandb_id()
         kwargs = dict(
             dir=str(run.path),
             project=cfg.wandb.project,
@@ -88,7 +85,7 @@ class WandbRun:
             tags=list(cfg.wandb.tags),
             name=run.path.name,
             config=config,
-            id=run_id,
+            id=meta.get("wandb_id"),  # kept in run.json: a resumed run continues the W&B run
             resume="allow",
         )
         for mode in dict.fromkeys([cfg.wandb.mode, "offline"]):  # online falls back to offline
@@ -132,12 +129,6 @@ class WandbRun:
 WANDB_INIT_TIMEOUT = float(os.environ.get("RLPIPE_WANDB_INIT_TIMEOUT", "30"))
 """Seconds W&B may take to start a run before rlpipe goes on without it (or offline);
 the environment variable RLPIPE_WANDB_INIT_TIMEOUT overrides it."""
-
-
-def _new_wandb_id() -> str:
-    import wandb
-
-    return wandb.util.generate_id()
 
 
 def _wandb_init(mode: str, kwargs: dict[str, Any]):
