@@ -98,3 +98,38 @@ def test_time_penalty_costs_every_step_and_nothing_else(task):
         np.testing.assert_allclose(paid.reward, plain.reward - 0.5, atol=1e-5)
         np.testing.assert_array_equal(paid.terminated, plain.terminated)
     batch_plain.close(), batch_paid.close()
+
+
+def test_landing_shaping_is_the_potential_difference_between_flying_steps():
+    """rlpipe's landing_shaping option on direct landing: the "shaping" component is the change
+    of the landing potential while flying, 0 on the episode's last step; the heuristic's soft
+    landings gain potential (they end slower and lower than they start)."""
+    weight = 10.0
+    batch = LanderBatch(EPISODES, "direct_landing", seed=0, landing_shaping=weight)
+    task = batch.task
+    column = task.component_names.index("shaping")
+    observation = batch.reset()
+    start = task._potential.copy()
+    assert np.all(start < 0.0)
+    done = np.zeros(EPISODES, dtype=bool)
+    total = np.zeros(EPISODES)
+    success = np.zeros(EPISODES, dtype=bool)
+    while not done.all():
+        before = task._potential.copy()
+        result = batch.step(heuristic_action(observation, "direct_landing"))
+        ending = ~done & (result.terminated | result.truncated)
+        flying = ~done & ~result.terminated
+        shaping = result.components[:, column]
+        np.testing.assert_allclose(shaping[flying], (task._potential - before)[flying], atol=1e-4)
+        assert np.all(shaping[ending & result.terminated] == 0.0)
+        total += np.where(done, 0.0, shaping)
+        success |= ending & result.success
+        done |= ending
+        observation = result.observation
+    batch.close()
+    assert success.mean() >= 0.9
+    assert total[success].mean() > 0.0
+    plain = LanderBatch(4, "direct_landing", seed=0)
+    plain.reset()
+    assert np.all(plain.step(np.zeros(4, dtype=int)).components[:, column] == 0.0)
+    plain.close()

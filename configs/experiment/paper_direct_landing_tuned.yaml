@@ -11,10 +11,12 @@ env:
     # paper's deltas telescope to R(touchdown) - R(start), which pays for a soft landing.
     delta_reward: true
     # rlpipe's own additions: +100 for a soft touchdown, -100 for a crash, leaving the scene or
-    # the time limit; and -1 per step, so that hovering cannot put off the -100 (with gamma
-    # 0.99 a -100 at the time limit is worth almost nothing at the start).
+    # the time limit; -0.3 per step, so that hovering cannot put off the -100 (with gamma 0.99
+    # a -100 at the time limit is worth almost nothing at the start); and potential-based
+    # shaping towards the ground, slow and upright (start potential about -100).
     outcome_reward: 100.0
-    time_penalty: 1.0
+    time_penalty: 0.3
+    landing_shaping: 20.0
 algo:
   hidden: [128, 128]
   gamma: 0.99

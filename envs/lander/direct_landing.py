@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from . import options as opt
 from .paper import (
     DIRECT_START_X,
     DIRECT_START_Y,
     DISTANCE_WEIGHT,
     GRAVITY_PX,
+    HEADING_COS_LIMIT,
     HEADING_WEIGHT,
     MIN_DISTANCE_PX,
     MIN_SPEED_PX,
@@ -22,6 +26,13 @@ from .paper import (
     log_inverse,
 )
 from .task_base import LanderState, Outcome
+
+SHAPING = 3
+"""Column of the "shaping" component."""
+SHAPING_HEIGHT_PX = 100.0
+"""Height that counts as one unit of the landing potential."""
+MAX_LANDING_SHAPING = 1000.0
+"""Upper bound of the landing_shaping option."""
 
 
 class DirectLandingTask(PaperTask):
@@ -51,6 +62,9 @@ class DirectLandingTask(PaperTask):
     options, not the paper's, and 0 by default: ``time``, -time_penalty every step (so that
     hovering until the time limit cannot put off a failure), and ``outcome``, +outcome_reward on
     the last step of a successful episode, -outcome_reward on the last step of a failed one.
+    ``shaping`` (rlpipe's, 0 by default) is potential-based shaping with ``landing_shaping``:
+    the change of -landing_shaping * (height / 100 px + speed / 30 px/s + |cos theta| / 0.2)
+    between two flying steps, none on the episode's last step.
 
     ## Starting State
     x in [100, 400] px, y in [350, 450] px, |vx|, |vy| <= 20 px/s, tilt within 5 deg, not turning
@@ -66,11 +80,12 @@ class DirectLandingTask(PaperTask):
     ``max_steps`` (600 = 30 s), ``gravity`` (-50 px/s^2, in (-100, 0)), ``delta_reward`` (False),
     ``enable_wind`` (False), ``wind_power`` (3 N), ``turbulence_power`` (0.3 N m),
     ``fuel_capacity`` (None: unlimited; else seconds of full main-engine burn),
-    ``outcome_reward`` (0; in [0, 1000]), ``time_penalty`` (0; in [0, 100]).
+    ``outcome_reward`` (0; in [0, 1000]), ``time_penalty`` (0; in [0, 100]),
+    ``landing_shaping`` (0; in [0, 1000]).
     """
 
     name = "direct_landing"
-    component_names = ("distance", "heading", "vertical_speed", "time", "outcome")
+    component_names = ("distance", "heading", "vertical_speed", "shaping", "time", "outcome")
     defaults = {
         "max_steps": 600,
         "gravity": GRAVITY_PX,
@@ -81,8 +96,33 @@ class DirectLandingTask(PaperTask):
         "fuel_capacity": None,
         "outcome_reward": 0.0,
         "time_penalty": 0.0,
+        "landing_shaping": 0.0,
     }
     start_x, start_y, start_speed = DIRECT_START_X, DIRECT_START_Y, START_SPEED
+
+    def _configure(self, values: dict[str, Any]) -> None:
+        super()._configure(values)
+        self.landing_shaping = opt.check_real(
+            "landing_shaping", values["landing_shaping"], 0.0, MAX_LANDING_SHAPING
+        )
+        self._potential = np.zeros(self.num_envs)
+
+    def potential(self, state: LanderState) -> np.ndarray:
+        """rlpipe's landing potential, -landing_shaping * (height / 100 px + speed / 30 px/s +
+        |cos theta| / 0.2): 0 for a lander at rest upright on the ground, -landing_shaping for
+        each success limit (speed, heading) or 100 px of height away from it."""
+        cos_h, _ = self.heading(state)
+        height = state.feet()[1] / UNITS_PER_PX
+        speed = np.hypot(state.qvel[:, 0], state.qvel[:, 1]) / UNITS_PER_PX
+        return -self.landing_shaping * (
+            np.maximum(height, 0.0) / SHAPING_HEIGHT_PX
+            + speed / SUCCESS_SPEED_PX
+            + np.abs(cos_h) / HEADING_COS_LIMIT
+        )
+
+    def start(self, index: np.ndarray, state: LanderState) -> np.ndarray:
+        self._potential[index] = self.potential(state)
+        return super().start(index, state)
 
     def paper_reward(self, state: LanderState) -> np.ndarray:
         _, sin_h = self.heading(state)
@@ -105,5 +145,14 @@ class DirectLandingTask(PaperTask):
         cos_h, sin_h = self.heading(state)
         soft = (np.abs(state.prev_velocity) <= SUCCESS_SPEED_PX * UNITS_PER_PX).all(axis=1)
         success = touchdown & ~state.hull & soft & self.heading_ok(cos_h, sin_h)
-        outcome = Outcome(self._components(state), touchdown | left_scene, success)
+        components = self._components(state)
+        if self.landing_shaping:
+            # Potential-based shaping (Ng et al. 1999) between two flying steps; the step that
+            # ends the episode gets none (its verdict is the outcome), as in Gymnasium's lander,
+            # whose crash and rest rewards replace the step's shaping.
+            potential = self.potential(state)
+            shaping = np.where(touchdown | left_scene, 0.0, potential - self._potential)
+            components[:, SHAPING] = shaping
+            self._potential = potential
+        outcome = Outcome(components, touchdown | left_scene, success)
         return obs, outcome

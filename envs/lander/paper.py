@@ -85,7 +85,7 @@ MAX_OUTCOME_REWARD = 1000.0
 MAX_TIME_PENALTY = 100.0
 """Upper bound of the time_penalty option (per control step)."""
 EXTRA_COMPONENTS = 2
-"""Components after the paper's own: "time" and "outcome" (rlpipe's options, 0 by default)."""
+"""The last two components, "time" and "outcome" (rlpipe's options, 0 by default)."""
 
 
 class PaperTask(LanderTask):
@@ -108,6 +108,9 @@ class PaperTask(LanderTask):
     start_x: tuple[float, float]
     start_y: tuple[float, float]
     start_speed: float
+    paper_components = 3
+    """The paper's own reward terms: the first components; then any of the task's own, then
+    "time" and "outcome"."""
 
     def _check_gravity(self, value: Any) -> float:
         self.gravity_px = opt.check_real(
@@ -123,7 +126,7 @@ class PaperTask(LanderTask):
         self.time_penalty = opt.check_real(
             "time_penalty", values["time_penalty"], 0.0, MAX_TIME_PENALTY
         )
-        self._previous = np.zeros((self.num_envs, len(self.component_names) - EXTRA_COMPONENTS))
+        self._previous = np.zeros((self.num_envs, self.paper_components))
         self.total_mass = 0.0
 
     @property
@@ -200,8 +203,7 @@ class PaperTask(LanderTask):
         return obs
 
     def paper_reward(self, state: LanderState) -> np.ndarray:
-        """The paper's R(s) per component, (N, n_components - 2) float64 (all but "time" and
-        "outcome")."""
+        """The paper's R(s) per term, (N, paper_components) float64."""
         raise NotImplementedError
 
     def start(self, index: np.ndarray, state: LanderState) -> np.ndarray:
@@ -216,8 +218,8 @@ class PaperTask(LanderTask):
         # cannot put off a failure by hovering until the time limit). The last column,
         # "outcome", is filled by the batch once it knows how the episode ends (a fuel-out is
         # decided there): see outcome_components.
-        extra = np.zeros((len(value), EXTRA_COMPONENTS))
-        extra[:, 0] = -self.time_penalty
+        extra = np.zeros((len(value), len(self.component_names) - self.paper_components))
+        extra[:, -EXTRA_COMPONENTS] = -self.time_penalty
         return np.concatenate([value, extra], axis=1).astype(np.float32)
 
     def outcome_components(

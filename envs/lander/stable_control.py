@@ -59,7 +59,10 @@ class StableControlTask(PaperTask):
 
     name = "stable_control"
     component_names = ("boundary", "heading", "vertical_speed", "time", "outcome")
-    defaults = {**DirectLandingTask.defaults, "fuel_capacity": 20.0}
+    defaults = {  # direct landing's options but its landing shaping; the paper's fuel limit
+        **{k: v for k, v in DirectLandingTask.defaults.items() if k != "landing_shaping"},
+        "fuel_capacity": 20.0,
+    }
     start_x, start_y, start_speed = STABLE_START_X, STABLE_START_Y, START_SPEED / 2
 
     def paper_reward(self, state: LanderState) -> np.ndarray:
