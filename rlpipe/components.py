@@ -173,17 +173,24 @@ class NStepReturns(nn.Module):
 def collector(
     cfg, env: EnvBase, policy: TensorDictModule | TensorDictSequential, start_frames: int
 ) -> Collector:
-    """A Collector for the frames still to collect (a resumed run continues the count)."""
+    """A Collector for the frames still to collect (a resumed run continues the count): in this
+    process on ``env`` (collector.workers=1, backend local), else on K workers' own envs
+    (distributed.collector: local processes or Ray actors)."""
     c, algo = cfg.collector, cfg.algo
     remaining = max(c.total_frames - start_frames, c.frames_per_batch)
+    init_random_frames = max(c.init_random_frames - start_frames, 0)
     n_step = getattr(algo, "n_step", 1)  # n-step returns: DQN's; on-policy loops have none
     postproc = NStepReturns(algo.gamma, n_step) if n_step > 1 else None
+    if c.workers > 1 or c.backend == "ray":
+        from rlpipe import distributed
+
+        return distributed.collector(cfg, policy, remaining, init_random_frames, postproc)
     return Collector(
         env,
         policy,
         frames_per_batch=c.frames_per_batch,
         total_frames=remaining,
-        init_random_frames=max(c.init_random_frames - start_frames, 0),
+        init_random_frames=init_random_frames,
         postproc=postproc,
         auto_register_policy_transforms=False,
     )

@@ -13,7 +13,7 @@ from __future__ import annotations
 import torch
 from tensordict.nn import TensorDictSequential
 
-from rlpipe import components, loop, make
+from rlpipe import components, distributed, loop, make
 from rlpipe.config import RlpipeError
 from rlpipe.dqn_parts import EpisodeStacks, Window, finite_q_table
 
@@ -71,9 +71,9 @@ def train(session) -> dict:
     window = Window()
     if session.resume_state is not None:
         _restore(session.resume_state, actor, loss, optim, explore, replay, progress, window)
-    collector = components.collector(
-        cfg, env, TensorDictSequential(actor, explore), progress["frames"]
-    )
+    policy = TensorDictSequential(actor, explore)
+    collector = components.collector(cfg, env, policy, progress["frames"])
+    weights = distributed.WeightSync(cfg.collector, collector, policy)
     frames = progress["frames"]
     books = loop.Bookkeeping(
         session,
@@ -122,7 +122,11 @@ def train(session) -> dict:
                     step(replay.sample())
         _step_exploration(algo, explore, replay, batch.numel(), frames, cfg, progress)
         _step_schedules(algo, optim, frames, cfg)
-        if books.after_batch(frames, {"train/epsilon": explore.eps.item()}):
+        weights.after_batch()  # workers > 1 or Ray: the learner's weights every K batches
+        metrics = {"train/epsilon": explore.eps.item()}
+        if weights.every is not None:
+            metrics["train/weight_pushes"] = weights.pushes
+        if books.after_batch(frames, metrics):
             break
     collector.shutdown()
     q_table = finite_q_table(cfg, actor) if cfg.env.name in make.FINITE_ENVS else {}

@@ -64,7 +64,10 @@ class EpisodeStacks:
         self.pending: dict[int, list[TensorDict]] = {}
 
     def push(self, batch: TensorDict) -> list[TensorDict]:
-        """Add a collected batch ([envs, time] or [time]); return the episodes it finishes."""
+        """Add a collected batch ([envs, time], [workers, envs, time] or [time]); return the
+        episodes it finishes."""
+        if batch.ndim > 2:  # a Ray sync batch: the same rows every time, worker by worker
+            batch = batch.reshape(-1, batch.shape[-1])
         batch = batch if batch.ndim == 2 else batch.unsqueeze(0)
         finished = []
         for i in range(batch.shape[0]):

@@ -177,6 +177,7 @@ def check_compatible(cfg: RunConfig) -> None:
             "null unless the algorithm measures a reference on a finite world (reinforce)",
             f"does not fit algo {cfg.algo.name} on env {cfg.env.name}",
         )
+    _check_collection(cfg)
     if cfg.env.name == "lander":  # the lander checks its options when it is built
         make_env(cfg.env, num_envs=1).close()
     if cfg.env.name == "gym":
@@ -189,3 +190,40 @@ def check_compatible(cfg: RunConfig) -> None:
                 "a registered Gymnasium id such as LunarLander-v3, CartPole-v1 or rlpipe/Lander-v0",
                 "is unknown",
             )
+
+
+def _check_collection(cfg: RunConfig) -> None:
+    """Workers and backends the run can use (Ray installed, DQN, whole sync batches)."""
+    c = cfg.collector
+    if c.backend == "ray":
+        from rlpipe.distributed import require_ray
+
+        require_ray("collector.backend")
+    elif c.ray_address is not None:
+        raise ConfigError(
+            "collector.ray_address",
+            c.ray_address,
+            "null unless collector.backend=ray",
+            "is set but collector.backend is local",
+        )
+    if c.workers == 1 and c.backend == "local":
+        return
+    key, value = ("collector.workers", c.workers) if c.workers > 1 else ("collector.backend", "ray")
+    if cfg.algo.name != "dqn":
+        raise ConfigError(
+            key, value, "1 and local for algo " + cfg.algo.name, "serves algo dqn only (so far)"
+        )
+    if not c.sync and cfg.algo.train_on == "episode_end":
+        raise ConfigError(
+            "collector.sync",
+            False,
+            "true with algo.train_on=episode_end (its episode stacks follow each env's row)",
+            "does not fit",
+        )
+    if c.sync and c.frames_per_batch % c.workers:
+        raise ConfigError(
+            "collector.frames_per_batch",
+            c.frames_per_batch,
+            f"a multiple of collector.workers ({c.workers}) with collector.sync=true",
+            "does not split evenly",
+        )

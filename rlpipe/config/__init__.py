@@ -15,6 +15,7 @@ from .schemas import (
     LanderEnvConfig,
     LoggerConfig,
     RunConfig,
+    SweepConfig,
     TabularConfig,
     WandbConfig,
 )
@@ -36,6 +37,7 @@ __all__ = [
     "RlpipeError",
     "RunConfig",
     "Schema",
+    "SweepConfig",
     "TabularConfig",
     "WandbConfig",
     "check",

@@ -276,6 +276,23 @@ class CollectorConfig(Schema):
     """Frames per collected batch (across all envs of the batch)."""
     init_random_frames: int = opt(0, ge(0))
     """Frames collected with uniformly random actions before learning starts."""
+    workers: int = opt(1, ge(1))
+    """Collection processes (or Ray actors), each stepping its own batched env of env.num_envs
+    worlds with its own seed (seed + i * 100000); 1: one Collector inside the learner's
+    process (deterministic for a seed). DQN only."""
+    sync: bool = True
+    """workers > 1: true, each batch holds frames_per_batch / workers frames of every worker
+    (TorchRL's MultiSyncCollector); false, each batch is one worker's frames_per_batch, first
+    come first served (MultiAsyncCollector: the workers never wait for the learner)."""
+    sync_every_batches: int = opt(1, ge(1))
+    """workers > 1 or backend ray: push the learner's policy weights (and epsilon) to the
+    workers after every this many collected batches; in between they act on older weights."""
+    backend: str = opt("local", one_of("local", "ray"))
+    """local: the workers are processes on this machine; ray: Ray actors (TorchRL's
+    RayCollector) on a Ray cluster; needs the extra rlpipe[distributed]."""
+    ray_address: str | None = None
+    """backend ray: the cluster to join (e.g. ray://head:10001 or auto); null: $RAY_ADDRESS,
+    or a local Ray instance started for the run (and stopped at its end)."""
 
 
 @dataclass
@@ -370,6 +387,20 @@ class RunConfig(Schema):
     """Checkpoints."""
     logger: LoggerConfig = opt(factory=LoggerConfig)
     """Tracking."""
+
+
+@dataclass
+class SweepConfig(Schema):
+    """How `rlpipe train -m` runs a sweep's jobs (given as sweep.KEY=VALUE; not a run's key)."""
+
+    backend: str = opt("local", one_of("local", "ray"))
+    """local: the jobs one after the other in this process; ray: each job a Ray task (needs
+    rlpipe[distributed]), as many at once as the cluster has CPUs for."""
+    ray_address: str | None = None
+    """backend ray: the cluster to join; null: $RAY_ADDRESS, or a local Ray instance for the
+    sweep. On a cluster the sweep folder must be on a filesystem every node shares."""
+    cpus_per_job: float = opt(1.0, gt(0.0))
+    """backend ray: CPUs Ray reserves for each job (what limits how many run at once)."""
 
 
 ENV_SCHEMAS = {"finite": FiniteEnvConfig, "lander": LanderEnvConfig, "gym": GymEnvConfig}
