@@ -2,6 +2,7 @@
 
     rlpipe train [experiment=NAME] [key=value ...]     a run from configs/experiment/NAME.yaml
     rlpipe train -m key=a,b [key=value ...]            a sweep: one run per combination
+    rlpipe train -m key=a,b sweep.backend=ray          the sweep's runs as Ray tasks
     rlpipe train resume=RUN_DIR [key=value ...]        continue a run from its last checkpoint
     rlpipe eval RUN_DIR [episodes=N] [video=K]         evaluate a run's latest checkpoint
     rlpipe report RUN_DIR [RUN_DIR ...] [out=FOLDER]   plots and report.md of runs and sweeps

@@ -9,21 +9,23 @@ its own batched env (``env.num_envs`` worlds, seed + i * WORKER_SEED_STRIDE) wit
 the policy, which the learner's steps reach only when ``WeightSync`` pushes them (every
 ``collector.sync_every_batches`` batches).
 
-The copy matters: for local processes TorchRL's default puts the policy it is given into shared
-memory, so the learner's own parameters would be the workers' and every optimizer step would
-reach them mid-rollout, whatever the sync interval (tests/test_scaling.py shows the push is what
-moves them).
+The copy matters. For local processes TorchRL 0.15's default weight scheme shares the learner's
+own parameters with the workers (``SharedMemWeightSyncScheme(atomic=False)``): every optimizer
+step would reach them mid-rollout, whatever the sync interval, and a forward pass could read two
+versions at once. ``atomic=True`` (0.16's default) keeps a private copy in each worker that only
+a push replaces; tests/test_scaling.py shows an unpushed change does not leak. Ray actors hold
+a pickled copy anyway (``RayWeightSyncScheme`` pushes through the object store).
 """
 
 from __future__ import annotations
 
-import copy
 import importlib.util
 import math
 import os
 
 from torch import nn
 from torchrl.collectors import BaseCollector, Collector
+from torchrl.weight_update import SharedMemWeightSyncScheme
 
 from rlpipe import loop, make
 from rlpipe.config import RlpipeError
@@ -37,6 +39,7 @@ frames and a policy of ~20k parameters need little; Ray's default takes 30% of t
 RAY_ACTOR_RESOURCES = {"num_cpus": 1, "num_gpus": 0}
 """Each remote collector reserves one CPU (TorchRL's default also asks for 0.2 GPU, which a
 CPU-only cluster never grants: the actors would wait for ever)."""
+LOOPBACK = "127.0.0.1"
 INSTALL_RAY = "pip install 'rlpipe[distributed]'"
 
 
@@ -54,13 +57,15 @@ def require_ray(key: str) -> None:
 
 
 def ray_init_config(address: str | None, min_cpus: int = 1) -> dict:
-    """``ray.init`` arguments: join ``address`` (or $RAY_ADDRESS); else a local instance with
-    this machine's CPUs (at least ``min_cpus``), no dashboard and a small object store."""
+    """``ray.init`` arguments: join ``address`` (or $RAY_ADDRESS); else a local instance on the
+    loopback address with this machine's CPUs (at least ``min_cpus``), no dashboard and a small
+    object store."""
     address = address or os.environ.get("RAY_ADDRESS")
     if address:
         return {"address": address, "log_to_driver": False}
     return {
         "num_cpus": max(os.cpu_count() or 1, min_cpus),
+        "_node_ip_address": LOOPBACK,  # a one-machine instance: no traffic off this machine
         "include_dashboard": False,
         "object_store_memory": LOCAL_RAY_OBJECT_STORE,
         "log_to_driver": False,
@@ -86,7 +91,6 @@ def collector(cfg, policy: nn.Module, total_frames: int, init_random_frames: int
     started with the learner's current weights."""
     c = cfg.collector
     envs = [WorkerEnv(cfg.env, seed) for seed in worker_seeds(cfg.seed, c.workers)]
-    own_policy = copy.deepcopy(policy)  # the workers' copy; see the module's docstring
     common = {
         "frames_per_batch": c.frames_per_batch,
         "total_frames": total_frames,
@@ -98,7 +102,7 @@ def collector(cfg, policy: nn.Module, total_frames: int, init_random_frames: int
         # the n-step returns of its own rollouts (its batch is [num_envs, time]).
         built = Collector(
             envs,
-            own_policy,
+            policy,
             backend="ray",
             init_random_frames=init_random_frames,
             backend_options={
@@ -115,8 +119,9 @@ def collector(cfg, policy: nn.Module, total_frames: int, init_random_frames: int
         # Each local worker counts its own random frames: give it its share of the total.
         built = Collector(
             envs,
-            own_policy,
+            policy,
             init_random_frames=math.ceil(init_random_frames / c.workers),
+            weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)},
             postproc=postproc,
             cat_results=0 if c.sync else None,  # sync: [K * num_envs, time], rows stay put
             auto_register_policy_transforms=False,

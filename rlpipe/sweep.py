@@ -4,18 +4,25 @@ basic sweeper's cartesian product, one normal run folder per job, all in one W&B
 Every job's config is checked before the first one starts, so a bad value in any job fails the
 whole sweep at once with nothing written. The sweep folder holds ``sweep.json`` (the jobs and
 their overrides) and the jobs' run folders ``0/``, ``1/``, ...
+
+``sweep.KEY=VALUE`` overrides say how the jobs run (config.SweepConfig): one after the other
+here (``sweep.backend=local``), or each job a Ray task (``sweep.backend=ray``: as many at once
+as the cluster has CPUs for, ``sweep.cpus_per_job`` each), every job a normal run folder.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as dt
 from pathlib import Path
 
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
-from rlpipe.config import RlpipeError, compose_run
+from rlpipe.config import ConfigError, RlpipeError, SweepConfig, compose_run, untracked, validate
 from rlpipe.fileio import write_json
 from rlpipe.runs import RUNS_ROOT
 
@@ -30,9 +37,43 @@ def expand(overrides: list[str]) -> list[list[str]]:
     return jobs
 
 
+def sweep_options(overrides: list[str]) -> tuple[SweepConfig, list[str]]:
+    """The ``sweep.KEY=VALUE`` overrides as a checked SweepConfig, and the jobs' overrides."""
+    given = [o for o in overrides if o.startswith("sweep.")]
+    fields = [f.name for f in dataclasses.fields(SweepConfig)]
+    for item in given:
+        key, _, value = item.partition("=")
+        if key.removeprefix("sweep.") not in fields:
+            raise ConfigError(
+                key, value, "the keys of sweep (SweepConfig): " + ", ".join(fields), "is unknown"
+            )
+    try:
+        node = OmegaConf.merge(
+            OmegaConf.structured(SweepConfig),
+            OmegaConf.from_dotlist([o.removeprefix("sweep.") for o in given]),
+        )
+        options = OmegaConf.to_object(node)
+    except OmegaConfBaseException as err:
+        name = str(getattr(err, "full_key", "?"))
+        with untracked():
+            kind = {f.name: f.type for f in dataclasses.fields(SweepConfig)}.get(name, "?")
+        value = getattr(err, "value", "?")
+        raise ConfigError(
+            f"sweep.{name}", value, f"a value of type {kind}", "has the wrong type"
+        ) from None
+    with untracked():
+        validate(options, "sweep.")
+    return options, [o for o in overrides if not o.startswith("sweep.")]
+
+
 def run_sweep(overrides: list[str]) -> int:
     from rlpipe import session
 
+    options, overrides = sweep_options(overrides)
+    if options.backend == "ray":
+        from rlpipe.distributed import require_ray
+
+        require_ray("sweep.backend")
     fixed = [o for o in overrides if not o.startswith(("run_dir=", "logger.wandb.group="))]
     jobs = expand(fixed)
     composed = [compose_run(job) for job in jobs]  # all checked before anything runs
@@ -40,6 +81,7 @@ def run_sweep(overrides: list[str]) -> int:
     given = [o.split("=", 1)[1] for o in overrides if o.startswith("run_dir=")]
     stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     root = Path(given[-1]) if given else RUNS_ROOT / f"{name}-sweep-{stamp}"
+    root = root.resolve()  # a Ray job runs in another folder, perhaps on another machine
     if root.exists() and any(root.iterdir()):
         raise RlpipeError(
             f"run_dir={str(root)!r} already holds files; allowed: a new or "
@@ -53,16 +95,24 @@ def run_sweep(overrides: list[str]) -> int:
         {
             "experiment": name,
             "group": group,
+            "sweep": dataclasses.asdict(options),
             "jobs": [
                 {"run_dir": str(root / str(i)), "overrides": job} for i, job in enumerate(jobs)
             ],
         },
     )
+    runs = [
+        [*job, f"run_dir={root / str(i)}", f"logger.wandb.group={group}"]
+        for i, job in enumerate(jobs)
+    ]
+    if options.backend == "ray":
+        from rlpipe.ray_sweep import run_jobs
+
+        return max(run_jobs(runs, options, [" ".join(job) for job in jobs]))
     codes = []
-    for i, job in enumerate(jobs):
-        print(f"[sweep {i + 1}/{len(jobs)}] {' '.join(job)}", flush=True)
-        run = compose_run([*job, f"run_dir={root / str(i)}", f"logger.wandb.group={group}"])
-        codes.append(session.train(run))
+    for i, run in enumerate(runs):
+        print(f"[sweep {i + 1}/{len(jobs)}] {' '.join(jobs[i])}", flush=True)
+        codes.append(session.train(compose_run(run)))
         if codes[-1] in session.EXIT_CODES.values():  # interrupted: stop the sweep too
             break
     return max(codes)

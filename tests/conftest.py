@@ -35,3 +35,66 @@ def cli(*args: str) -> int:
     from rlpipe.cli import main
 
     return main(list(args))
+
+
+# ---------------------------------------------------------------- scaled-out collection
+SCALED_RUN = [
+    "experiment=lander_dqn",
+    "env.num_envs=2",
+    "collector.frames_per_batch=64",
+    "collector.init_random_frames=128",
+    "algo.compile=false",
+    "algo.batch_size=32",
+    "algo.updates_per_batch=1",
+    "logger.every_frames=128",
+    "eval.every_frames=256",
+    "checkpoint.every_frames=256",
+    "eval.episodes=2",
+    "eval.num_envs=2",
+    "eval.video_episodes=0",
+    "logger.wandb.mode=disabled",
+    "logger.progress=never",
+]
+"""A tiny lander_dqn that learns (a few updates) on 2 worlds per worker."""
+
+
+def check_weights_reach_workers(overrides: list[str], max_stale_batches: int):
+    """Workers act on their own copy of the policy: a change of the learner's weights (and of
+    its epsilon) reaches them at a push and not before; ``max_stale_batches``: batches already
+    collected or in flight when the push happens (0 for sync collection; async workers run
+    ahead of the learner, up to 2 batches each: one queued, one being collected). Returns the
+    config and the first batch."""
+    import torch
+    from tensordict.nn import TensorDictSequential
+
+    from rlpipe import components, distributed, loop, make
+    from rlpipe.config import compose_run
+
+    cfg = compose_run([*SCALED_RUN, *overrides]).cfg
+    env = loop.with_episode_returns(make.make_env(cfg.env, seed=cfg.seed))
+    actor = components.q_actor(cfg.algo, env)
+    explore = components.exploration(cfg.algo, env)  # epsilon 1: uniformly random actions
+    policy = TensorDictSequential(actor, explore)
+    collector = components.collector(cfg, env, policy, 0)
+    weights = distributed.WeightSync(cfg.collector, collector, policy)
+    batches = iter(collector)
+    try:
+        first = next(batches)
+        assert first.numel() == cfg.collector.frames_per_batch
+        # the learner turns greedy and prefers action 2, but does not push yet
+        with torch.no_grad():
+            for param in actor.parameters():
+                param.zero_()
+            actor.module[0].module.advantage.bias[2] = 1.0
+        explore.eps.fill_(0.0)
+        stale = [next(batches) for _ in range(2)]
+        assert all(len(b["action"].unique()) > 1 for b in stale), "a change leaked unpushed"
+        weights.after_batch()  # sync_every_batches=1: pushes now
+        assert weights.pushes == 1
+        greedy = [bool((next(batches)["action"] == 2).all()) for _ in range(max_stale_batches + 2)]
+        assert True in greedy, "the push never reached the workers"
+        arrived = greedy.index(True)
+        assert arrived <= max_stale_batches and all(greedy[arrived:]), greedy
+    finally:
+        collector.shutdown()
+    return cfg, first

@@ -55,6 +55,7 @@ VARIANTS = [(name, []) for name in options("experiment")] + [
         ["env.observation=index", "algo.baseline=true", "algo.max_grad_norm=1.0"],
     ),
     ("lander_ppo", ["algo.anneal_lr=true", "algo.critic_loss=smooth_l1"]),
+    ("lander_dqn", ["collector.workers=2", "collector.sync=false"]),
 ]
 DONE: set[int] = set()
 
