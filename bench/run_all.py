@@ -14,6 +14,7 @@ BENCHMARKS = [
     "bench.dqn_vs_sb3",
     "bench.dqn_variants",
     "bench.pg_learning",
+    "bench.scaling",
     "bench.soak",
 ]
 
