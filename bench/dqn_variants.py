@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -103,10 +104,13 @@ def main() -> None:
     body = markdown_table(
         ["variant", "final return", "final success", "best eval (mean)", "run s"], table
     )
-    body += f"\n\n![variants](dqn_variants.png)\n\n{args.frames} frames per run."
-    write_section(
-        "dqn_variants", body, command="make bench (or .venv/bin/python -m bench.dqn_variants)"
+    body += (
+        f"\n\n![variants](dqn_variants.png)\n\n{args.frames} frames per run, seeds 0 to "
+        f"{args.seeds - 1}. Load average (5 min) at the end: {os.getloadavg()[1]:.1f} (2 cores; "
+        "the machine may be shared)."
     )
+    command = f".venv/bin/python -m bench.dqn_variants --seeds {args.seeds} --frames {args.frames}"
+    write_section("dqn_variants", body, command=command)
     print(body)
 
 
