@@ -24,7 +24,7 @@ train: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q --durations=15
 
 bench:
 	$(MAKE) EXTRAS=dev,bench $(VENV)/.installed-dev-bench
