@@ -17,13 +17,10 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
-import sys
-import tempfile
 import time
 from pathlib import Path
 
-from bench.common import markdown_table, write_section
+from bench.common import markdown_table, run_experiment, write_section
 
 GOAL = 200.0
 EVAL_EVERY = 10_000
@@ -94,20 +91,7 @@ def run_sb3(seed: int) -> dict:
 
 def run_rlpipe(experiment: str, seed: int, extra: list[str]) -> dict:
     """An rlpipe run through its CLI; the figures come from its summary.json."""
-    with tempfile.TemporaryDirectory() as tmp:
-        folder = Path(tmp) / "run"
-        cmd = [
-            str(Path(sys.executable).with_name("rlpipe")),
-            "train",
-            f"experiment={experiment}",
-            f"seed={seed}",
-            f"run_dir={folder}",
-            "logger.wandb.mode=disabled",
-            "logger.progress=never",
-            *extra,
-        ]
-        subprocess.run(cmd, check=True, capture_output=True)
-        s = json.loads((folder / "summary.json").read_text())
+    s = run_experiment(experiment, seed, tuple(extra))
     return {
         "goal_frames": s.get("goal/frames"),
         "goal_train_s": s.get("goal/train_seconds"),
