@@ -26,8 +26,8 @@ test: $(STAMP)
 	$(BIN)/ruff format --check .
 	$(BIN)/python -m pytest -q --durations=15
 
-bench:
-	$(MAKE) EXTRAS=dev,bench $(VENV)/.installed-dev-bench
+bench:  # SB3 for the comparison, Ray for the scaling figures
+	$(MAKE) EXTRAS=dev,bench,distributed $(VENV)/.installed-dev-bench-distributed
 	$(BIN)/python -m bench.run_all
 
 lint format: $(STAMP)
