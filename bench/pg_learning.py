@@ -35,9 +35,9 @@ GOALS = {
 DQN_ROW = "**rlpipe lander_dqn (MuJoCo) median**"
 
 
-def _run(experiment: str, seed: int) -> dict:
+def _run(experiment: str, seed: int, extra: tuple[str, ...] = ()) -> dict:
     before = os.getloadavg()[0]
-    summary = run_experiment(experiment, seed)
+    summary = run_experiment(experiment, seed, extra)
     return {**summary, "seed": seed, "load": f"{before:.1f} / {os.getloadavg()[0]:.1f}"}
 
 
@@ -91,6 +91,14 @@ def main() -> None:
     parser.add_argument("--skip-lander", action="store_true")
     parser.add_argument("--with-a2c", action="store_true")
     parser.add_argument("--with-continuous", action="store_true")
+    parser.add_argument(
+        "--lander-override",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an override for the lander runs, e.g. eval.goal_success_rate=null (the issue's "
+        "goal is the mean return alone; the presets also ask for 95%% landed)",
+    )
     args = parser.parse_args()
     plan = {"walker_reinforce": args.walker_seeds, "cartpole_reinforce": args.cartpole_seeds}
     if not args.skip_lander:  # the goal is PPO's; A2C and continuous PPO: one seed, a figure
@@ -99,7 +107,13 @@ def main() -> None:
             plan["lander_a2c"] = 1
         if args.with_continuous:
             plan["lander_ppo_continuous"] = 1
-    runs = {name: [_run(name, seed) for seed in range(count)] for name, count in plan.items()}
+    lander = tuple(args.lander_override)
+    runs = {
+        name: [
+            _run(name, seed, lander if name.startswith("lander") else ()) for seed in range(count)
+        ]
+        for name, count in plan.items()
+    }
     table = [_row(name, s) for name, results in runs.items() for s in results]
     body = markdown_table(
         [
@@ -126,6 +140,8 @@ def main() -> None:
         )
     if "lander_ppo" in runs:
         lines.append(f"- `lander_dqn` for comparison: {dqn_figure()}")
+    if lander:
+        lines.append(f"- lander runs with the overrides `{' '.join(lander)}`")
     body = "Goals:\n\n" + "\n".join(lines) + "\n\n" + body
     RESULTS.with_name("pg_learning.json").write_text(json.dumps(runs, indent=1))
     command = " ".join([".venv/bin/python -m bench.pg_learning", *sys.argv[1:]])
