@@ -30,11 +30,11 @@ def update(
     value.backward()
     norm = torch.nn.utils.clip_grad_norm_(params, max_grad_norm or float("inf"))
     checked = {"loss/td": value, "train/grad_norm": norm}
-    if loop.first_nonfinite(checked) is not None:
-        if not skip_nonfinite:
-            loop.refuse_nonfinite(
-                checked, "lower algo.lr, set algo.max_grad_norm, or algo.on_nonfinite=skip"
-            )
+    if not skip_nonfinite:  # one check on either path
+        loop.refuse_nonfinite(
+            checked, "lower algo.lr, set algo.max_grad_norm, or algo.on_nonfinite=skip"
+        )
+    elif loop.first_nonfinite(checked) is not None:
         optim.zero_grad(set_to_none=True)
         return {"train/skipped_batches": torch.tensor(1.0)}
     optim.step()
