@@ -9,8 +9,9 @@ All in one run (``.venv/bin/python -m bench.bench_lander_env``), written to benc
     call per episode-length of random controls, converted to env steps (physics steps / frame skip);
 
 and the measurements behind the design: the timestep (heuristic outcomes, free-fall error and cost
-per timestep), the terrain representation (boxes, mocap boxes, heightfield) and the thread count
-for small batches. Every figure is the best of a few repeats (the machine is shared).
+per timestep), the terrain representation (boxes, mocap boxes, heightfield), the thread count
+for small batches and the pool's chunk size. Every figure is the best of a few repeats (the
+machine is shared).
 """
 
 from __future__ import annotations
@@ -37,12 +38,13 @@ from rlpipe.envs.lander.heuristic import heuristic_action
 
 COMMAND = ".venv/bin/python -m bench.bench_lander_env"
 BATCH_SIZES = (1, 16, 256)
-REPEATS = 3
+REPEATS = 5
 ROLLOUT_FRAMES = {1: 4000, 16: 16_000, 256: 51_200}
 COLLECTOR_BATCHES = 4
 TIMESTEPS = (0.01, 0.005, 0.0025, 0.001)  # the last is the reference
 HEURISTIC_EPISODES = 100
 GOAL_CEILING, GOAL_BOX2D, GOAL_GYMENV = 0.60, 4.0, 1.0
+CHUNK_STUDY_ENVS = 256
 
 
 def best_rate(run: Callable[[], int]) -> float:
@@ -120,10 +122,17 @@ def random_controls(batch: LanderBatch, steps: int, rng: np.random.Generator) ->
     return np.repeat(batch.actuator_controls(actions), batch.physics.frame_skip, axis=1)
 
 
-def ceiling_workload(num_envs: int, rounds: int = 8, horizon: int = 16, between: int = 25):
+def ceiling_workload(
+    num_envs: int,
+    rounds: int = 8,
+    horizon: int = 16,
+    between: int = 25,
+    chunk_size: int | None = None,
+):
     """The physics alone: the same models and threads stepped open-loop by one ``mujoco.rollout``
     call per round, ``horizon`` control steps of random controls, from the states of a running
-    random-policy batch (so that flight and contact mix as in the env); returns (env steps, s)."""
+    random-policy batch (so that flight and contact mix as in the env); returns (env steps, s).
+    ``chunk_size``: landers per pool task (None: MuJoCo's default)."""
     batch = LanderBatch(num_envs, seed=2)
     batch.reset()
     rng = np.random.default_rng(0)
@@ -136,7 +145,7 @@ def ceiling_workload(num_envs: int, rounds: int = 8, horizon: int = 16, between:
             saved = physics.state.copy()
             controls = random_controls(batch, horizon, rng)
             start = time.perf_counter()
-            physics.rollout_open_loop(controls)
+            physics.rollout_open_loop(controls, chunk_size)
             elapsed += time.perf_counter() - start
             physics.state[:] = saved
         return num_envs * horizon * rounds, elapsed
@@ -261,6 +270,29 @@ def threads_study() -> str:
     return markdown_table(["N", "calling thread", f"{os.cpu_count()} pool threads"], rows)
 
 
+def chunk_study(num_envs: int = 256) -> str:
+    """Env rollout and ceiling steps/s for several pool chunk sizes (landers per pool task)."""
+    threads = lander_physics.default_num_threads(num_envs)
+    mujoco_default = max(1, num_envs // (10 * threads))  # what the env ships (chunk_size None)
+    sizes = sorted({mujoco_default, 2 * mujoco_default, num_envs // (2 * threads)})
+    sizes.append(num_envs // threads)
+    workloads = {}
+    for size in sizes:
+        env = LanderEnv(num_envs, seed=0)
+        env.batch.physics.chunk_size = size
+        workloads[("rollout", size)] = rollout_workload(env, ROLLOUT_FRAMES[num_envs])
+        workloads[("ceiling", size)] = ceiling_workload(num_envs, chunk_size=size)
+    rate = measure(workloads)
+    rows = []
+    for size in sizes:
+        label = f"{size} (MuJoCo's default, shipped)" if size == mujoco_default else str(size)
+        rows.append([label, k(rate[("rollout", size)]), k(rate[("ceiling", size)])])
+    return markdown_table(
+        ["landers per pool task", "env rollout (per-step calls)", "ceiling (one call per round)"],
+        rows,
+    )
+
+
 def _numpy_loop(batch: LanderBatch, actions: np.ndarray) -> int:
     for action in actions:
         result = batch.step(action)
@@ -288,8 +320,8 @@ def speed_tables(lander: dict, box2d: float, gymenv: tuple[float, float]) -> str
         if isinstance(n, int)
     ]
     rows += [
-        [f"LanderEnv N={n[0]}, info=False", k(r), k(c), k(cap), f"{r / cap:.0%}", f"{c / cap:.0%}"]
-        + [f"{r / box2d:.2f}x"]
+        [f"LanderEnv N={n[0]}, reward_components=True", k(r), k(c), k(cap)]
+        + [f"{r / cap:.0%}", f"{c / cap:.0%}", f"{r / box2d:.2f}x"]
         for n, (r, c, cap) in lander.items()
         if not isinstance(n, int)
     ]
@@ -326,10 +358,11 @@ def main() -> None:
         workloads[f"rollout {n}"] = rollout_workload(LanderEnv(n, seed=0), ROLLOUT_FRAMES[n])
         workloads[f"collector {n}"] = collector_workload(LanderEnv(n, seed=0), n)
         workloads[f"ceiling {n}"] = ceiling_workload(n)
-    for n in (1, 256):  # without the info entries (success, reward components)
-        lean = LanderEnv(n, seed=0, info=False)
-        workloads[f"rollout {n} lean"] = rollout_workload(lean, ROLLOUT_FRAMES[n])
-        workloads[f"collector {n} lean"] = collector_workload(LanderEnv(n, seed=0, info=False), n)
+    for n in (1, 256):  # with the optional nested reward components
+        full = LanderEnv(n, seed=0, reward_components=True)
+        workloads[f"rollout {n} full"] = rollout_workload(full, ROLLOUT_FRAMES[n])
+        full = LanderEnv(n, seed=0, reward_components=True)
+        workloads[f"collector {n} full"] = collector_workload(full, n)
     workloads["box2d"] = box2d_workload()
     workloads["gymenv rollout"] = rollout_workload(GymEnv("LunarLander-v3"), ROLLOUT_FRAMES[1])
     workloads["gymenv collector"] = collector_workload(GymEnv("LunarLander-v3"), 1)
@@ -339,11 +372,11 @@ def main() -> None:
         n: (rate[f"rollout {n}"], rate[f"collector {n}"], rate[f"ceiling {n}"]) for n in BATCH_SIZES
     }
     for n in (1, 256):
-        lander[(n, "lean")] = (rate[f"rollout {n} lean"], rate[f"collector {n} lean"], lander[n][2])
+        lander[(n, "full")] = (rate[f"rollout {n} full"], rate[f"collector {n} full"], lander[n][2])
     box2d, gymenv = rate["box2d"], (rate["gymenv rollout"], rate["gymenv collector"])
     body = "\n\n".join(
         [
-            "Random-policy env steps per second (best of 3 rounds; each round runs every "
+            f"Random-policy env steps per second (best of {REPEATS} rounds; each round runs every "
             "workload once, so that compared figures meet the same load), land task, discrete "
             "actions, "
             f"`torch.set_num_threads(1)`. Load average {load_start:.2f} before and "
@@ -361,6 +394,13 @@ def main() -> None:
             terrain_study(),
             "### Threads for small batches (LanderBatch, numpy loop, steps/s)",
             threads_study(),
+            f"### Pool chunks ({CHUNK_STUDY_ENVS} landers, "
+            f"{lander_physics.default_num_threads(CHUNK_STUDY_ENVS)} threads, steps/s)",
+            "One `mujoco.rollout` call per control step hands the pool N / chunk tasks; the "
+            "ceiling's one call per 16 control steps pays that hand-off 16 times less often. "
+            "Differences within about 10 % are the machine's noise (the same size measured "
+            "twice differs as much).",
+            chunk_study(CHUNK_STUDY_ENVS),
         ]
     )
     print(body)

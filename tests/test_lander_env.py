@@ -40,26 +40,30 @@ def random_policy(env: LanderEnv, seed: int):
 
 @pytest.mark.parametrize("task", list(LANDER_TASKS))
 @pytest.mark.parametrize("continuous", [False, True])
-def test_check_env_specs(task, continuous):
-    env = LanderEnv(num_envs=3, task=task, continuous=continuous, seed=0)
+@pytest.mark.parametrize("components", [False, True])
+def test_check_env_specs(task, continuous, components):
+    env = LanderEnv(
+        num_envs=3, task=task, continuous=continuous, seed=0, reward_components=components
+    )
     check_env_specs(env)
     assert env.observation_spec["observation"].shape == (3, len(env.observation_names))
 
 
-def test_info_false_leaves_the_info_entries_out():
-    check_env_specs(LanderEnv(num_envs=2, seed=0, info=False))
-    env = LanderEnv(num_envs=2, seed=0, info=False)
+def test_reward_components_are_opt_in_and_change_nothing_else():
+    env = LanderEnv(num_envs=2, seed=0)
     td = env.rollout(50, random_policy(env, 1), break_when_any_done=False)
-    assert "success" not in td["next"] and "reward_components" not in td["next"]
-    full_env = LanderEnv(num_envs=2, seed=0)
+    assert "success" in td["next"] and "reward_components" not in td["next"]
+    full_env = LanderEnv(num_envs=2, seed=0, reward_components=True)
     full = full_env.rollout(50, random_policy(full_env, 1), break_when_any_done=False)
-    assert torch.equal(td["next", "observation"], full["next", "observation"])
-    with pytest.raises(ValueError, match="info"):
-        LanderEnv(num_envs=2, info="no")
+    assert "reward_components" in full["next"]
+    for key in ("observation", "reward", "done", "success"):
+        assert torch.equal(td["next", key], full["next", key])
+    with pytest.raises(ValueError, match="reward_components"):
+        LanderEnv(num_envs=2, reward_components="no")
 
 
 def test_contract_keys_shapes_and_dtypes():
-    env = LanderEnv(num_envs=5, seed=1)
+    env = LanderEnv(num_envs=5, seed=1, reward_components=True)
     td = env.rollout(20, break_when_any_done=False)
     nxt = td["next"]
     assert td["action"].dtype == torch.int64 and td["action"].shape == (5, 20)
@@ -75,7 +79,7 @@ def test_contract_keys_shapes_and_dtypes():
 
 @pytest.mark.parametrize("task", list(LANDER_TASKS))
 def test_reward_is_the_sum_of_its_components(task):
-    env = LanderEnv(num_envs=16, task=task, seed=2)
+    env = LanderEnv(num_envs=16, task=task, seed=2, reward_components=True)
     td = env.rollout(300, random_policy(env, 2), break_when_any_done=False)
     nxt = td["next"]
     total = sum(nxt["reward_components", name] for name in env.component_names)

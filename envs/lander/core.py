@@ -103,6 +103,9 @@ class LanderBatch:
         self._factor_scale[1, act["main_engine_lateral"]] = MAIN_LATERAL_DISPERSION
         self._factor_scale[1, [act["left_engine"], act["right_engine"]]] = SIDE_DISPERSION
         self._factors = np.ones((n, DISPERSION_CHUNK, physics.nu))
+        # The same factors as rows of one (N * CHUNK, nu) view: one take() gathers a step's.
+        self._factor_rows = self._factors.reshape(n * DISPERSION_CHUNK, physics.nu)
+        self._factor_offset = np.arange(n) * DISPERSION_CHUNK
         self._arange = np.arange(n)
         self._wind_step = np.zeros((n, 2), dtype=np.int64)
         self._legs_down = np.zeros(n, dtype=bool)
@@ -149,7 +152,8 @@ class LanderBatch:
         self._legs_down[index] = False
         self.last_commands[index] = 0.0
         no_contact = np.zeros((k, 2), dtype=bool)
-        state = LanderState(qpos, qvel, qvel[:, :2], no_contact, no_contact[:, 0], physics.feet)
+        q = np.concatenate([qpos, qvel], axis=1)
+        state = LanderState(q, qvel[:, :2], no_contact, no_contact[:, 0], physics.feet)
         # A new array: the previous one may still be held by the caller (e.g. as a tensor).
         self.observation = self.observation.copy()
         self.observation[index] = task.start(index, state)
@@ -177,18 +181,18 @@ class LanderBatch:
             self._apply_wind(ctrl)
         if task.engine_dispersion:
             row = self.steps % DISPERSION_CHUNK
-            if not row.all():
+            if np.count_nonzero(row) < self.num_envs:  # some lander starts a new chunk
                 for i in np.flatnonzero((row == 0) & (self.steps > 0)):
                     self._draw_factors(i)
-            ctrl = ctrl * self._factors[self._arange, row]
+            ctrl = ctrl * self._factor_rows.take(self._factor_offset + row, axis=0)
 
-        velocity = physics.qvel[:, :2].copy()
         legs, hull = physics.step(ctrl)
         self.steps += 1
         at_time_limit = self.steps >= task.max_steps
         if task.enable_wind:
             self._legs_down = legs[:, 0] | legs[:, 1]
-        observation, outcome = task.step(self._state(velocity, legs, hull), commands, at_time_limit)
+        state = LanderState(physics.q, physics.previous_velocity, legs, hull, physics.feet)
+        observation, outcome = task.step(state, commands, at_time_limit)
 
         self.fuel_used += fuel
         terminated = outcome.terminated
@@ -222,10 +226,6 @@ class LanderBatch:
         ctrl[:, self._wind_column] = magnitude[:, 0] * self.task.wind_power
         ctrl[:, self._turbulence_column] = magnitude[:, 1] * self.task.turbulence_power
         self._wind_step += airborne[:, None]
-
-    def _state(self, velocity: np.ndarray, legs: np.ndarray, hull: np.ndarray) -> LanderState:
-        physics = self.physics
-        return LanderState(physics.qpos, physics.qvel, velocity, legs, hull, physics.feet)
 
     def close(self) -> None:
         self.physics.close()

@@ -17,9 +17,6 @@ from torchrl.envs import EnvBase
 from .core import LanderBatch
 from .render import LanderRenderer, make_renderer
 
-#: Extra per-lander entries of every step (besides observation, reward and the done flags).
-INFO_NAMES = ("success", "reward_components")
-
 
 class LanderEnv(EnvBase):
     """N MuJoCo lunar landers stepped in one call into MuJoCo's C code (TorchRL ``EnvBase``).
@@ -48,9 +45,10 @@ class LanderEnv(EnvBase):
     ``env.observation_names`` names the entries.
 
     ## Rewards
-    ``"reward"`` float32 [N, 1], the (float32, row-wise) sum of the float32 [N, 1] entries of the
-    nested ``"reward_components"`` (land: shaping, main_engine, side_engine, crash, out_of_scene,
-    rest; paper: the terms of its reward functions, optionally as deltas).
+    ``"reward"`` float32 [N, 1], the (float32, row-wise) sum of the reward's components (land:
+    shaping, main_engine, side_engine, crash, out_of_scene, rest; paper: the terms of its reward
+    functions, optionally as deltas). With ``reward_components=True`` each step also carries
+    them, as the float32 [N, 1] entries of the nested ``"reward_components"``.
 
     ## Starting State
     Drawn per lander from its own generator: lander ``i`` of an env seeded ``s`` uses seed
@@ -66,14 +64,13 @@ class LanderEnv(EnvBase):
     ## Arguments
     ``num_envs`` (1), ``task`` ("land"), ``continuous`` (False), ``seed`` (None: random),
     ``device`` ("cpu"; data are produced on the CPU and moved), ``num_threads`` (None: one per
-    core from 64 landers up, else the calling thread), ``info`` (True; False leaves ``"success"``
-    and ``"reward_components"`` out of the specs and the data: TorchRL then moves 4 to 7 tensors
-    fewer per step, which is faster, see bench/results.md), and the task's options: ``max_steps``,
+    core from 64 landers up, else the calling thread), ``reward_components`` (False; True adds
+    the nested ``"reward_components"`` to the specs and the data: 4 to 7 more tensors for TorchRL
+    to move each step, which costs about 10 % of the steps per second, see bench/results.md;
+    the Gymnasium env always has them in ``info``), and the task's options: ``max_steps``,
     ``gravity``, ``enable_wind``, ``wind_power``, ``turbulence_power``, ``fuel_capacity`` and, for
     the paper's tasks, ``delta_reward``. Bad values raise a one-line ``ValueError``.
     """
-
-    info_names = INFO_NAMES
 
     def __init__(
         self,
@@ -83,13 +80,15 @@ class LanderEnv(EnvBase):
         seed: int | None = None,
         device: Any = "cpu",
         num_threads: int | None = None,
-        info: bool = True,
+        reward_components: bool = False,
         **task_options: Any,
     ) -> None:
-        if not isinstance(info, bool):
-            raise ValueError(f"info={info!r} is not allowed: expected True or False")
+        if not isinstance(reward_components, bool):
+            raise ValueError(
+                f"reward_components={reward_components!r} is not allowed: expected True or False"
+            )
         self.batch = LanderBatch(num_envs, task, continuous, seed, num_threads, **task_options)
-        self.info = info
+        self.with_components = reward_components
         super().__init__(device=device, batch_size=torch.Size([num_envs]))
         self.task_name = task
         self.continuous = continuous
@@ -103,10 +102,10 @@ class LanderEnv(EnvBase):
         observations = {
             "observation": Unbounded(
                 shape=(n, spec_task.observation_dim), dtype=torch.float32, device=self.device
-            )
+            ),
+            "success": flag.clone(),
         }
-        if info:
-            observations["success"] = flag.clone()
+        if reward_components:
             observations["reward_components"] = Composite(
                 {name: scalar.clone() for name in spec_task.component_names}, shape=(n,)
             )
@@ -126,6 +125,7 @@ class LanderEnv(EnvBase):
         self._cpu = torch.device("cpu")
         self._on_cpu = self.device == self._cpu
         self._false = torch.zeros((n, 1), dtype=torch.bool)
+        self._column = (n, 1)
 
     # ------------------------------------------------------------------ EnvBase
     def _set_seed(self, seed: int | None) -> None:
@@ -145,27 +145,28 @@ class LanderEnv(EnvBase):
             "done": false.clone(),
             "terminated": false.clone(),
             "truncated": false.clone(),
+            "success": false.clone(),
         }
-        if self.info:
-            entries["success"] = false.clone()
+        if self.with_components:
             zeros = torch.zeros((n, len(self.component_names)), dtype=torch.float32)
             entries["reward_components"] = self._components(zeros)
         return self._tensordict(entries)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        action = tensordict.get("action")
-        result = self.batch.step(action.detach().cpu().numpy())
-        terminated = torch.from_numpy(result.terminated).unsqueeze(-1)
-        truncated = torch.from_numpy(result.truncated).unsqueeze(-1)
+        action = tensordict.get("action").detach()
+        result = self.batch.step(action.numpy() if self._on_cpu else action.cpu().numpy())
+        # Per-step cost matters at small N: the flags are combined and shaped in numpy, whose
+        # operations cost a fraction of torch's on tiny arrays (bench/results.md, lander_env).
+        column, tensor = self._column, torch.from_numpy
         entries = {
-            "observation": torch.from_numpy(result.observation),
-            "reward": torch.from_numpy(result.reward).unsqueeze(-1),
-            "done": terminated | truncated,
-            "terminated": terminated,
-            "truncated": truncated,
+            "observation": tensor(result.observation),
+            "reward": tensor(result.reward.reshape(column)),
+            "done": tensor((result.terminated | result.truncated).reshape(column)),
+            "terminated": tensor(result.terminated.reshape(column)),
+            "truncated": tensor(result.truncated.reshape(column)),
+            "success": tensor(result.success.reshape(column)),
         }
-        if self.info:
-            entries["success"] = torch.from_numpy(result.success).unsqueeze(-1)
+        if self.with_components:
             entries["reward_components"] = self._components(torch.from_numpy(result.components))
         return self._tensordict(entries)
 

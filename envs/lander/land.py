@@ -8,7 +8,21 @@ import numpy as np
 
 from . import options as opt
 from . import terrain
-from .task_base import LEFT, MAIN, NUM_COMMANDS, RIGHT, LanderState, LanderTask, Outcome
+from .task_base import (
+    ANGLE,
+    LEFT,
+    MAIN,
+    NUM_COMMANDS,
+    OMEGA,
+    RIGHT,
+    VX,
+    VZ,
+    LanderState,
+    LanderTask,
+    Outcome,
+    X,
+    Z,
+)
 
 #: Control steps per second (Gymnasium's FPS).
 FPS = 50
@@ -50,13 +64,21 @@ GRAVITY_LIMIT = -12.0
 #: engine fires for |a1| > 0.5 at 50..100 %.
 MIN_THROTTLE = 0.5
 SIDE_DEAD_ZONE = 0.5
-#: The observation is (q - OFFSET) * SCALE of q = (x, z, vx, vz, angle, omega, left, right).
+#: The observation is (q - OFFSET) * SCALE of q = (x, z, vx, vz, angle, omega, left, right);
+#: the first six are these columns of the state's (qpos, qvel).
+OBS_COLUMNS = np.array([X, Z, VX, VZ, ANGLE, OMEGA])
 OBS_OFFSET = np.array([0.0, LEG_DOWN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 OBS_SCALE = np.array(
     [1 / X_SCALE, 1 / Y_SCALE, X_SCALE / FPS, Y_SCALE / FPS, 1.0, ANGULAR_VELOCITY_SCALE, 1.0, 1.0]
 )
 #: Columns of the reward components.
 SHAPING, MAIN_COST, SIDE_COST, CRASH, OUT_OF_SCENE, REST = range(6)
+#: The shaping potential's weights of distance, speed, |angle| and the two leg contacts.
+SHAPING_TERM_WEIGHTS = np.array(
+    [-SHAPING_WEIGHT, -SHAPING_WEIGHT, -SHAPING_WEIGHT, LEG_CONTACT_REWARD, LEG_CONTACT_REWARD]
+)
+#: Cost per frame of each engine at full throttle (main, left, right): command columns 0..2.
+ENGINE_COSTS = np.array([-MAIN_ENGINE_COST, -SIDE_ENGINE_COST, -SIDE_ENGINE_COST])
 
 
 class LandTask(LanderTask):
@@ -157,10 +179,7 @@ class LandTask(LanderTask):
     @staticmethod
     def observe(state: LanderState) -> tuple[np.ndarray, np.ndarray]:
         """Gymnasium's 8 observation entries (float32) and the same in float64."""
-        qpos, qvel = state.qpos, state.qvel
-        q = np.concatenate(
-            [qpos[:, :2], qvel[:, :2], qpos[:, 2:3], qvel[:, 2:3], state.legs], axis=1
-        )
+        q = np.concatenate([state.q.take(OBS_COLUMNS, axis=1), state.legs], axis=1)
         q -= OBS_OFFSET
         q *= OBS_SCALE
         return q.astype(np.float32), q
@@ -169,9 +188,9 @@ class LandTask(LanderTask):
     def shaping(obs: np.ndarray) -> np.ndarray:
         """Gymnasium's shaping potential of (float64) observations."""
         lengths = np.hypot(obs[:, 0:4:2], obs[:, 1:4:2])  # |(x, y)| and |(vx, vy)|
-        return LEG_CONTACT_REWARD * (obs[:, 6] + obs[:, 7]) - SHAPING_WEIGHT * (
-            lengths[:, 0] + lengths[:, 1] + np.abs(obs[:, 4])
-        )
+        terms = np.concatenate([lengths, np.abs(obs[:, 4:5]), obs[:, 6:8]], axis=1)
+        # A row-wise reduction (not a matmul): the same rounding whatever the batch size.
+        return np.add.reduce(terms * SHAPING_TERM_WEIGHTS, axis=1)
 
     def start(self, index: np.ndarray, state: LanderState) -> np.ndarray:
         obs, obs64 = self.observe(state)
@@ -182,29 +201,38 @@ class LandTask(LanderTask):
     def step(
         self, state: LanderState, commands: np.ndarray, at_time_limit: np.ndarray
     ) -> tuple[np.ndarray, Outcome]:
+        # Few and large numpy operations, and the rarely needed ones only when needed: at small
+        # N each costs about a microsecond whatever its size.
         obs, o = self.observe(state)
         shaping = self.shaping(o)
+        costs = commands[:, MAIN : RIGHT + 1] * ENGINE_COSTS
         components = np.zeros((self.num_envs, len(self.component_names)), dtype=np.float32)
         components[:, SHAPING] = shaping - self._prev_shaping
-        components[:, MAIN_COST] = -MAIN_ENGINE_COST * commands[:, MAIN]
-        components[:, SIDE_COST] = -SIDE_ENGINE_COST * (commands[:, LEFT] + commands[:, RIGHT])
+        components[:, MAIN_COST] = costs[:, 0]
+        components[:, SIDE_COST] = costs[:, 1] + costs[:, 2]
         self._prev_shaping = shaping
 
-        qvel, legs = state.qvel, state.legs
-        engines = commands[:, MAIN] + commands[:, LEFT] + commands[:, RIGHT]
-        still = (
-            (legs[:, 0] & legs[:, 1])
-            & (np.hypot(qvel[:, 0], qvel[:, 1]) < REST_SPEED)
-            & (np.abs(qvel[:, 2]) < REST_ANGULAR_SPEED)
-            & (engines == 0.0)
-        )
-        self._rest_steps = np.where(still, self._rest_steps + 1, 0)
+        legs = state.legs
+        both_legs = legs[:, 0] & legs[:, 1]
         crashed = state.hull
         failed = crashed | (np.abs(o[:, 0]) >= SCENE_SIDE) | (o[:, 1] >= SCENE_TOP)
-        rest = (self._rest_steps >= REST_STEPS) & ~failed
-        terminal = failed | rest
+        if np.count_nonzero(both_legs):
+            qvel = state.qvel
+            still = (
+                both_legs
+                & (np.hypot(qvel[:, 0], qvel[:, 1]) < REST_SPEED)
+                & (np.abs(qvel[:, 2]) < REST_ANGULAR_SPEED)
+                & ~costs.any(axis=1)  # engines off
+            )
+            self._rest_steps = np.where(still, self._rest_steps + 1, 0)
+            rest = (self._rest_steps >= REST_STEPS) & ~failed
+            terminal = failed | rest
+        else:  # nobody stands on both legs: nobody is still, nobody is at rest
+            self._rest_steps.fill(0)
+            rest = both_legs
+            terminal = failed
         success = rest
-        if terminal.any():
+        if np.count_nonzero(terminal):
             # A terminal reward replaces the step's other components, as in Gymnasium.
             components[terminal, :CRASH] = 0.0
             components[crashed, CRASH] = CRASH_REWARD

@@ -133,6 +133,9 @@ class LanderPhysics:
         threads = default_num_threads(num_envs) if num_threads is None else num_threads
         self.num_threads = threads
         self._pool = rollout.Rollout(nthread=threads)
+        #: Landers per pool task in :meth:`step`; None is MuJoCo's default (N / (10 threads)).
+        #: Fewer, larger tasks made no measurable difference (bench/results.md, "Pool chunks").
+        self.chunk_size: int | None = None
         self._datas = [mujoco.MjData(base) for _ in range(max(threads, 1))]
 
         self.nstate = mujoco.mj_stateSize(base, STATE_SPEC)
@@ -140,10 +143,13 @@ class LanderPhysics:
         # The state vector is [time, qpos, qvel, ...]: positions start after the time entry.
         self._qpos = slice(1, 1 + self.nq)
         self._qvel = slice(1 + self.nq, 1 + self.nq + self.nv)
+        self._q = slice(1, 1 + self.nq + self.nv)
         reference = mujoco.MjData(base)
         initial = np.empty(self.nstate)
         mujoco.mj_getState(base, reference, initial, STATE_SPEC)
         self.state = np.tile(initial, (num_envs, 1))
+        #: The state before the last :meth:`step` (two buffers swapped each step, no copy).
+        self.previous_state = self.state.copy()
         self._control = np.zeros((num_envs, frame_skip, self.nu))
         self._state_out = np.empty((num_envs, frame_skip, self.nstate))
         self._sensor_out = np.zeros((num_envs, frame_skip, base.nsensordata))
@@ -230,6 +236,16 @@ class LanderPhysics:
         """(N, nv) current velocities (a view)."""
         return self.state[:, self._qvel]
 
+    @property
+    def q(self) -> np.ndarray:
+        """(N, nq + nv) current positions then velocities (a view)."""
+        return self.state[:, self._q]
+
+    @property
+    def previous_velocity(self) -> np.ndarray:
+        """(N, 2) vx, vz before the last :meth:`step` (a view)."""
+        return self.previous_state[:, self._qvel.start : self._qvel.start + 2]
+
     def set_state(self, index: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
         """Place landers ``index`` at ``qpos`` (k, nq) with velocities ``qvel`` (k, nv); their
         time restarts at 0."""
@@ -263,18 +279,23 @@ class LanderPhysics:
             nstep=self.frame_skip,
             state=self._state_out,
             sensordata=self._sensor_out,
+            chunk_size=self.chunk_size,
         )
+        self.previous_state, self.state = self.state, self.previous_state
         np.copyto(self.state, self._state_out[:, -1])
         touch = self._sensor_out
         # Touch sensors read normal forces, never negative: a positive sum means some contact.
         return touch[:, -1, 1:] > 0.0, np.add.reduce(touch[:, :, 0], axis=1) > 0.0
 
-    def rollout_open_loop(self, controls: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def rollout_open_loop(
+        self, controls: np.ndarray, chunk_size: int | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Step every lander ``T`` physics steps with ``controls`` (N, T, nu) in ONE rollout call.
 
         The benchmark's ceiling: the same models, data and threads as :meth:`step`, without the
-        per-control-step round trip to Python. Returns the states (N, T, nstate) and the sensor
-        data (N, T, nsensordata); the landers' current state becomes the last one.
+        per-control-step round trip to Python. ``chunk_size``: landers per pool task (None:
+        MuJoCo's default). Returns the states (N, T, nstate) and the sensor data (N, T,
+        nsensordata); the landers' current state becomes the last one.
         """
         n, steps, _ = controls.shape
         states = np.empty((n, steps, self.nstate))
@@ -289,6 +310,7 @@ class LanderPhysics:
             nstep=steps,
             state=states,
             sensordata=sensors,
+            chunk_size=chunk_size,
         )
         np.copyto(self.state, states[:, -1])
         return states, sensors

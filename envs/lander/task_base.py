@@ -28,40 +28,49 @@ SIDE_FUEL_RATIO = 0.1
 
 def lookup_actions(table: np.ndarray, action: np.ndarray) -> np.ndarray:
     """Rows of ``table`` for integer actions, ValueError for any action outside the table."""
-    # One comparison checks both ends: as unsigned integers, negative actions are huge.
-    if (action.astype(np.uint64) >= len(table)).any():
+    # take() raises for actions past the end (and is the cheapest gather at small N); negative
+    # actions would count from the end, so they are refused first.
+    if action.min() < 0:
         raise ValueError(f"action must be in 0..{len(table) - 1}, got {action.tolist()}")
-    return table[action]
+    try:
+        return table.take(action, axis=0)
+    except IndexError:
+        raise ValueError(f"action must be in 0..{len(table) - 1}, got {action.tolist()}") from None
+
+
+#: Columns of a lander's generalized coordinates q = (qpos, qvel): positions x, z, angle
+#: (counter-clockwise from upright), left leg, right leg, then their velocities in that order.
+NQ = 5
+X, Z, ANGLE = range(3)
+VX, VZ, OMEGA = NQ + X, NQ + Z, NQ + ANGLE
 
 
 @dataclass
 class LanderState:
     """N landers after a step, in model units (views into the physics state: read, never keep)."""
 
-    qpos: np.ndarray  # (N, 5): x, z, angle (counter-clockwise from upright), left leg, right leg
-    qvel: np.ndarray  # (N, 5): vx, vz, angular velocity, leg rates
+    q: np.ndarray  # (N, 10): qpos then qvel, columns as X ... OMEGA above
     prev_velocity: np.ndarray  # (N, 2): vx, vz at the start of the step
     legs: np.ndarray  # (N, 2) bool: left / right leg touches the ground at the end of the step
     hull: np.ndarray  # (N,) bool: the hull touched the ground during the step
     feet_of: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] = field(repr=False)
     _feet: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
+    @property
+    def qpos(self) -> np.ndarray:
+        """(N, 5): x, z, angle, left leg, right leg."""
+        return self.q[:, :NQ]
+
+    @property
+    def qvel(self) -> np.ndarray:
+        """(N, 5): vx, vz, angular velocity, leg rates."""
+        return self.q[:, NQ:]
+
     def feet(self) -> tuple[np.ndarray, np.ndarray]:
         """x of both feet (N, 2) and the height of their lowest point (N,), computed on demand."""
         if self._feet is None:
             self._feet = self.feet_of(self.qpos)
         return self._feet
-
-    def subset(self, index: np.ndarray) -> LanderState:
-        """The landers ``index`` only (copies)."""
-        return LanderState(
-            self.qpos[index],
-            self.qvel[index],
-            self.prev_velocity[index],
-            self.legs[index],
-            self.hull[index],
-            self.feet_of,
-        )
 
 
 @dataclass
