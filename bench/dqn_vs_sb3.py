@@ -171,7 +171,8 @@ def main() -> None:
     )
     body += (
         f"\n\nLoad average (5 min) after each run: {min(loads):.1f} to {max(loads):.1f} "
-        f"(the machine was shared with other work; 2 cores)."
+        f"(2 cores; each run alone keeps about one busy, so above about 1.5 other work shared "
+        f"the machine)."
     )
     sb3 = rows.get("SB3 DQN (RL Zoo)")
     if sb3:
