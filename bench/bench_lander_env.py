@@ -344,8 +344,17 @@ def speed_tables(lander: dict, box2d: float, gymenv: tuple[float, float]) -> str
             verdict(c1 / gymenv[1], GOAL_GYMENV),
         ],
     ]
+    bound = (
+        f"The two N=256 goals together: {GOAL_BOX2D:g}x the Box2D loop is "
+        f"{k(GOAL_BOX2D * box2d)} steps/s, {GOAL_BOX2D * box2d / cap:.0%} of this run's ceiling "
+        f"(the physics alone, stepped without returning to Python between control steps)."
+    )
     return "\n\n".join(
-        [markdown_table(header, rows), markdown_table(["goal", "rollout", "Collector"], goals)]
+        [
+            markdown_table(header, rows),
+            markdown_table(["goal", "rollout", "Collector"], goals),
+            bound,
+        ]
     )
 
 
@@ -398,8 +407,8 @@ def main() -> None:
             f"{lander_physics.default_num_threads(CHUNK_STUDY_ENVS)} threads, steps/s)",
             "One `mujoco.rollout` call per control step hands the pool N / chunk tasks; the "
             "ceiling's one call per 16 control steps pays that hand-off 16 times less often. "
-            "Differences within about 10 % are the machine's noise (the same size measured "
-            "twice differs as much).",
+            "Rerun to rerun the fastest size changes (two runs on 2026-12-13: 12 in one, 64 "
+            "in the other, each by 10 to 13 %), so the env keeps MuJoCo's default.",
             chunk_study(CHUNK_STUDY_ENVS),
         ]
     )
