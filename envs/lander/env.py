@@ -66,7 +66,7 @@ class LanderEnv(EnvBase):
     ``device`` ("cpu"; data are produced on the CPU and moved), ``num_threads`` (None: one per
     core from 64 landers up, else the calling thread), ``reward_components`` (False; True adds
     the nested ``"reward_components"`` to the specs and the data: 4 to 7 more tensors for TorchRL
-    to move each step, which costs about 10 % of the steps per second, see bench/results.md;
+    to move each step: about a third of the steps per second at N = 1, see bench/results.md;
     the Gymnasium env always has them in ``info``), and the task's options: ``max_steps``,
     ``gravity``, ``enable_wind``, ``wind_power``, ``turbulence_power``, ``fuel_capacity`` and, for
     the paper's tasks, ``delta_reward``. Bad values raise a one-line ``ValueError``.
