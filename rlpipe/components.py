@@ -181,7 +181,7 @@ def collector(
     init_random_frames = max(c.init_random_frames - start_frames, 0)
     n_step = getattr(algo, "n_step", 1)  # n-step returns: DQN's; on-policy loops have none
     postproc = NStepReturns(algo.gamma, n_step) if n_step > 1 else None
-    if c.workers > 1 or c.backend == "ray":
+    if c.remote:
         from rlpipe import distributed
 
         return distributed.collector(cfg, policy, remaining, init_random_frames, postproc)

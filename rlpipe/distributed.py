@@ -137,8 +137,7 @@ class WeightSync:
     the learner's process steps the learner's own policy: nothing to push."""
 
     def __init__(self, collector_cfg, collector: BaseCollector, policy: nn.Module):
-        remote = collector_cfg.workers > 1 or collector_cfg.backend == "ray"
-        self.every = collector_cfg.sync_every_batches if remote else None
+        self.every = collector_cfg.sync_every_batches if collector_cfg.remote else None
         self.collector, self.policy = collector, policy
         self.batches = 0
         self.pushes = 0

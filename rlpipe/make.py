@@ -206,7 +206,7 @@ def _check_collection(cfg: RunConfig) -> None:
             "null unless collector.backend=ray",
             "is set but collector.backend is local",
         )
-    if c.workers == 1 and c.backend == "local":
+    if not c.remote:
         return
     key, value = ("collector.workers", c.workers) if c.workers > 1 else ("collector.backend", "ray")
     if cfg.algo.name != "dqn":

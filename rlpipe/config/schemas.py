@@ -294,6 +294,11 @@ class CollectorConfig(Schema):
     """backend ray: the cluster to join (e.g. ray://head:10001 or auto); null: $RAY_ADDRESS,
     or a local Ray instance started for the run (and stopped at its end)."""
 
+    @property
+    def remote(self) -> bool:
+        """Collection outside the learner's process (workers > 1 or backend ray)."""
+        return self.workers > 1 or self.backend == "ray"
+
 
 @dataclass
 class EvalConfig(Schema):
