@@ -30,6 +30,7 @@ from torchrl.envs import GymEnv
 
 import rlpipe  # noqa: F401  (MUJOCO_GL, Gymnasium ids)
 from bench.common import markdown_table, write_section
+from rlpipe.components import IN_PROCESS_COLLECTOR_OPTIONS
 from rlpipe.envs import LanderEnv
 from rlpipe.envs.lander import physics as lander_physics
 from rlpipe.envs.lander import terrain
@@ -76,7 +77,13 @@ def rollout_workload(env, frames: int) -> Callable[[], tuple[int, float]]:
 
 def collector_workload(env, num_envs: int) -> Callable[[], tuple[int, float]]:
     frames_per_batch = max(1024, 64 * num_envs)
-    collector = Collector(env, policy=None, frames_per_batch=frames_per_batch, total_frames=-1)
+    collector = Collector(
+        env,
+        policy=None,
+        frames_per_batch=frames_per_batch,
+        total_frames=-1,
+        **IN_PROCESS_COLLECTOR_OPTIONS,
+    )
     batches = iter(collector)
     return timed(lambda: sum(next(batches).numel() for _ in range(COLLECTOR_BATCHES)))
 

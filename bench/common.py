@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import datetime as _dt
 import json
 import os
@@ -72,8 +73,12 @@ def markdown_table(header: list[str], rows: list[list[object]]) -> str:
     return "\n".join(lines)
 
 
-def run_experiment(experiment: str, seed: int, extra: tuple[str, ...] = ()) -> dict:
-    """Train a preset through the real `rlpipe` command (W&B off); returns its summary.json."""
+def run_experiment(
+    experiment: str, seed: int, extra: tuple[str, ...] = (), evaluations: bool = False
+) -> dict:
+    """Train a preset through the real `rlpipe` command (W&B off); returns its summary.json,
+    with ``evaluations``: also its greedy evaluations from metrics.csv under "evaluations"
+    (a list of {"frames", "mean_return", "success_rate"})."""
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "run"
         command = [
@@ -87,4 +92,16 @@ def run_experiment(experiment: str, seed: int, extra: tuple[str, ...] = ()) -> d
             *extra,
         ]
         subprocess.run(command, check=True, capture_output=True)
-        return json.loads((folder / "summary.json").read_text())
+        summary = json.loads((folder / "summary.json").read_text())
+        if evaluations:
+            with open(folder / "metrics.csv", newline="") as handle:
+                summary["evaluations"] = [
+                    {
+                        "frames": int(r["step"]),
+                        "mean_return": float(r["eval/mean_return"]),
+                        "success_rate": float(r["eval/success_rate"]),
+                    }
+                    for r in csv.DictReader(handle)
+                    if r.get("eval/mean_return")
+                ]
+        return summary

@@ -170,6 +170,12 @@ class NStepReturns(nn.Module):
         return out
 
 
+IN_PROCESS_COLLECTOR_OPTIONS = {"track_traj_ids": False}
+"""Options of the Collector in the learner's process: no ("collector", "traj_ids") (nothing in
+rlpipe splits or samples by trajectory, and updating them costs a pass over the batch's done
+flags every step; bench.bench_lander_env measures the Collector with these options)."""
+
+
 def collector(
     cfg, env: EnvBase, policy: TensorDictModule | TensorDictSequential, start_frames: int
 ) -> Collector:
@@ -193,4 +199,5 @@ def collector(
         init_random_frames=init_random_frames,
         postproc=postproc,
         auto_register_policy_transforms=False,
+        **IN_PROCESS_COLLECTOR_OPTIONS,
     )

@@ -11,14 +11,20 @@ env:
     # paper's deltas telescope to R(touchdown) - R(start), which pays for a soft landing.
     delta_reward: true
     # rlpipe's own additions: +100 for a soft touchdown, -100 for a crash, leaving the scene or
-    # the time limit; -0.3 per step, so that hovering cannot put off the -100 (with gamma 0.99
+    # the time limit; -0.05 per step, so that hovering cannot put off the -100 (with gamma 0.99
     # a -100 at the time limit is worth almost nothing at the start); and potential-based
     # shaping towards the ground, slow and upright (start potential about -100).
+    # At -0.3 per step the agent learned to fall fast and brake late: 78 % of its failures
+    # touched down at 30-65 px/s, upright and with |vx| in the limit.
     outcome_reward: 100.0
-    time_penalty: 0.3
+    time_penalty: 0.05
     landing_shaping: 20.0
 algo:
   hidden: [128, 128]
+  # L2, not Huber: every episode ends in a +-100 outcome, and Huber's gradient (at most 1 per
+  # sample) left those terminal values unfitted. Q-values 160 above their targets there let
+  # "fall and brake at the last moment" look as good as a landing, and runs collapsed into it.
+  loss: l2
   gamma: 0.99
   lr: 5.0e-4
   batch_size: 128
