@@ -300,6 +300,29 @@ def chunk_study(num_envs: int = 256) -> str:
     )
 
 
+def bounds_study(steps: int = 1000) -> str:
+    """LanderBatch steps/s (random policy, land task) with the terrain boxes' own bounding
+    volumes (shipped) against bounds that hold any terrain, and whether both give the same
+    observations."""
+    rows, same = [], True
+    for n, threads in ((64, 0), (256, os.cpu_count() or 1)):
+        workloads, observations = {}, {}
+        for tight in (False, True):
+            batch = LanderBatch(n, seed=0, num_threads=threads)
+            batch.physics.tight_bounds = tight
+            batch.reset()
+            actions = np.random.default_rng(0).integers(4, size=(steps, n))
+            observations[tight] = [batch.step(a).observation.copy() for a in actions[:200]]
+            workloads[tight] = timed(lambda b=batch, a=actions: _numpy_loop(b, a))
+        same &= all(np.array_equal(a, b) for a, b in zip(*observations.values()))
+        rate = measure(workloads)
+        label = f"{n} ({threads} pool threads)" if threads else f"{n} (calling thread)"
+        rows.append([label, k(rate[False]), k(rate[True]), f"{rate[True] / rate[False]:.2f}x"])
+    table = markdown_table(["N", "loose bounds", "own bounds (shipped)", "ratio"], rows)
+    verdict_line = "identical" if same else "DIFFERENT"
+    return f"{table}\n\nObservations over the first 200 steps with either bounds: {verdict_line}."
+
+
 def _numpy_loop(batch: LanderBatch, actions: np.ndarray) -> int:
     for action in actions:
         result = batch.step(action)
@@ -408,6 +431,13 @@ def main() -> None:
             timestep_study(episode_steps),
             "### Terrain representation (one thread, 64 landers)",
             terrain_study(),
+            "### Terrain bounding volumes (LanderBatch, numpy loop, steps/s)",
+            "Each terrain box's AABB and bounding sphere are its own size, set at every reset, "
+            "instead of bounds that hold any segment (3.5 units of half length; in 2,000 random "
+            "grounds the median is 1.04 and the longest 1.47): MuJoCo's broadphase then passes "
+            "fewer lander-terrain pairs to the narrowphase. The contacts stay the same: the "
+            "pairs it skips are those whose exact bounds do not overlap, which cannot touch.",
+            bounds_study(),
             "### Threads for small batches (LanderBatch, numpy loop, steps/s)",
             threads_study(),
             f"### Pool chunks ({CHUNK_STUDY_ENVS} landers, "

@@ -1,7 +1,7 @@
 """The student paper's two tasks (../shared/seeds/001): its own agent, reproduced faithfully,
 against rlpipe's tuned DQN, over seeds; landing success rates against the paper's 75 %.
 
-    .venv/bin/python -m bench.paper_tasks [--seeds 3] [--experiments NAME ...]
+    .venv/bin/python -m bench.paper_tasks [--seeds 3] [--jobs 1] [--experiments NAME ...]
 
 Each run is the real `rlpipe train experiment=NAME seed=S` (W&B off, no videos). The tuned
 presets stop once the greedy success rate over 100 episodes reaches their goal (95 %); the
@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -54,31 +55,46 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--experiments", nargs="*", choices=list(RUNS), default=list(RUNS))
+    parser.add_argument("--jobs", type=int, default=1, help="runs at a time (each uses a core)")
     args = parser.parse_args()
     load_before = os.getloadavg()[0]
+    jobs = [(name, seed) for name in args.experiments for seed in range(args.seeds)]
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:  # each job is a subprocess
+        futures = {
+            job: pool.submit(
+                run_experiment,
+                RUNS[job[0]][0],
+                job[1],
+                ("eval.video_episodes=0", *RUNS[job[0]][1]),
+                evaluations=True,
+            )
+            for job in jobs
+        }
+        summaries = {job: future.result() for job, future in futures.items()}
     table = []
     for name in args.experiments:
         experiment, extra = RUNS[name]
-        summaries = [
-            run_experiment(experiment, seed, ("eval.video_episodes=0", *extra), evaluations=True)
-            for seed in range(args.seeds)
-        ]
         label = experiment + (f" ({', '.join(extra)})" if extra else "")
-        table.append(row(label, summaries))
-        print(table[-1], flush=True)
+        table.append(row(label, [summaries[name, seed] for seed in range(args.seeds)]))
     header = ["run", "final success (per seed)", "best evaluation", "goal met (frames)", "run s"]
     body = markdown_table(header, table)
     body += (
         f"\n\nSeeds 0 to {args.seeds - 1}; success = the task's own test (direct landing: "
         "touchdown on the legs with |vx|, |vy| <= 30 px/s and within 11.5 deg of upright; stable "
         "control: inside the scene, upright and slow until the time limit), greedy, over 100 "
-        "episodes on the evaluation seeds. Final = the last evaluation (for the tuned presets the "
-        "one that met the goal); best = the best of the run's evaluations. The paper reports "
-        f"{PAPER_SUCCESS:.0%} successful landings. Load average {load_before:.2f} before, "
-        f"{os.getloadavg()[0]:.2f} after (2 cores)."
+        "episodes on the evaluation env. Final = the run's final evaluation, 100 more episodes "
+        "after training stopped (at the goal for the tuned presets, else at the end of the "
+        "budget); best = the best of the evaluations during training. The paper reports "
+        f"{PAPER_SUCCESS:.0%} successful landings. {args.jobs} run(s) at a time; load average "
+        f"{load_before:.2f} before, {os.getloadavg()[0]:.2f} after (2 cores), so run seconds "
+        "are those of a shared machine when jobs > 1."
     )
-    chosen = "" if args.experiments == list(RUNS) else " --experiments ..."
-    command = f".venv/bin/python -m bench.paper_tasks --seeds {args.seeds}{chosen}"
+    chosen = (
+        "" if args.experiments == list(RUNS) else " --experiments " + " ".join(args.experiments)
+    )
+    command = (
+        f".venv/bin/python -m bench.paper_tasks --seeds {args.seeds} --jobs {args.jobs}{chosen}"
+    )
     write_section("paper_tasks", body, command=command)
     print(body)
 

@@ -113,3 +113,31 @@ def test_uneven_terrain_is_solid_and_sloped():
     # The lander rests on the slope, not on the pad level below it.
     assert feet_bottom[0] > 0.3
     assert physics.qpos[0, ANGLE] > 0.05  # tilted by the rising slope (counter-clockwise)
+
+
+def test_terrain_bounds_fit_each_box_and_change_no_contact():
+    """Each terrain box's broadphase bounds are its own size after a reset; landers with the
+    loose bounds that hold any terrain fly, touch down and crash exactly the same."""
+    batches = []
+    for tight in (True, False):
+        batch = LanderBatch(32, seed=5)
+        batch.physics.tight_bounds = tight
+        batch.reset()
+        batches.append(batch)
+    physics = batches[0].physics
+    rows = physics.terrain_geoms
+    for model in physics.models:
+        np.testing.assert_array_equal(model.geom_aabb[rows, 3:], model.geom_size[rows])
+        loose = batches[1].physics.models[0].geom_aabb[rows, 3:]
+        assert (model.geom_aabb[rows, 3] < loose[:, 0]).all()  # the half lengths
+    actions = np.random.default_rng(0).integers(4, size=(300, 32))
+    ended = 0
+    for action in actions:
+        tight, loose = (batch.step(action) for batch in batches)
+        np.testing.assert_array_equal(tight.observation, loose.observation)
+        np.testing.assert_array_equal(tight.terminated, loose.terminated)
+        done = np.flatnonzero(tight.terminated | tight.truncated)
+        ended += done.size
+        for batch in batches:
+            batch.reset(done)
+    assert ended > 32  # episodes ended (touchdowns and crashes) and the landers were reset

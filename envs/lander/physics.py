@@ -45,6 +45,12 @@ JOINTS = ("x", "z", "angle", "left_leg", "right_leg")
 SENSORS = ("hull_touch", "left_leg_touch", "right_leg_touch")
 
 
+LOOSE_BOUNDS = np.array(
+    [terrain.MAX_SEGMENT_HALF_LENGTH, terrain.GROUND_HALF_DEPTH, terrain.SEGMENT_HALF_THICKNESS]
+)
+"""Half sizes of a terrain box's local AABB that hold any terrain segment (load_model's)."""
+
+
 def load_model(visual: bool) -> mujoco.MjModel:
     """lander.xml compiled for stepping (``visual=False``: the visual-only geoms are discarded,
     about 20 % less work per physics step) or for rendering (everything)."""
@@ -59,13 +65,8 @@ def load_model(visual: bool) -> mujoco.MjModel:
     model.geom_sameframe[moving] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
     # Bounding volumes are compiled from the sizes; make the terrain boxes' hold any terrain once
     # and for all, so that a reset only writes positions, orientations and sizes.
-    loose = (
-        terrain.MAX_SEGMENT_HALF_LENGTH,
-        terrain.GROUND_HALF_DEPTH,
-        terrain.SEGMENT_HALF_THICKNESS,
-    )
-    model.geom_aabb[terrain_geom_ids(model), 3:] = loose
-    model.geom_rbound[terrain_geom_ids(model)] = np.linalg.norm(loose)
+    model.geom_aabb[terrain_geom_ids(model), 3:] = LOOSE_BOUNDS
+    model.geom_rbound[terrain_geom_ids(model)] = np.linalg.norm(LOOSE_BOUNDS)
     return model
 
 
@@ -136,6 +137,9 @@ class LanderPhysics:
         #: Landers per pool task in :meth:`step`; None is MuJoCo's default (N / (10 threads)).
         #: Fewer, larger tasks made no measurable difference (bench/results.md, "Pool chunks").
         self.chunk_size: int | None = None
+        #: Terrain boxes get bounding volumes of their own size at each reset (set_terrain);
+        #: False keeps LOOSE_BOUNDS (the benchmark's comparison: same contacts, more pairs).
+        self.tight_bounds = True
         self._datas = [mujoco.MjData(base) for _ in range(max(threads, 1))]
 
         self.nstate = mujoco.mj_stateSize(base, STATE_SPEC)
@@ -190,7 +194,13 @@ class LanderPhysics:
         if not np.array_equal(self.terrain_geoms, np.arange(rows.start, rows.stop)):
             raise ValueError("lander.xml must declare terrain_0 ... terrain_7 one after another")
         self._terrain_views = [
-            (model.geom_pos[rows], model.geom_quat[rows], model.geom_size[rows])
+            (
+                model.geom_pos[rows],
+                model.geom_quat[rows],
+                model.geom_size[rows],
+                model.geom_aabb[rows],
+                model.geom_rbound[rows],
+            )
             for model in self.models
         ]
 
@@ -257,11 +267,18 @@ class LanderPhysics:
         """Give landers ``index`` the grounds of vertex ``heights`` (k, 11), see :mod:`.terrain`."""
         self.terrain_heights[index] = heights
         pos, quat, size = terrain.segment_boxes(heights)
+        # Each box's own bounding volumes (a box's local AABB is its half sizes, centred; its
+        # bounding sphere the half diagonal), not load_model's loose ones that hold any terrain:
+        # the collision broadphase then skips lander-terrain pairs that cannot touch.
+        bounds = size if self.tight_bounds else np.broadcast_to(LOOSE_BOUNDS, size.shape)
+        rbound = np.linalg.norm(bounds, axis=-1)
         for k, i in enumerate(index):
-            model_pos, model_quat, model_size = self._terrain_views[i]
+            model_pos, model_quat, model_size, model_aabb, model_rbound = self._terrain_views[i]
             model_pos[:] = pos[k]
             model_quat[:] = quat[k]
             model_size[:] = size[k]
+            model_aabb[:, 3:] = bounds[k]
+            model_rbound[:] = rbound[k]
 
     # ------------------------------------------------------------------ stepping
     def step(self, ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
