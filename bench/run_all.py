@@ -13,6 +13,7 @@ BENCHMARKS = [
     "bench.bench_lander_env",
     "bench.dqn_vs_sb3",
     "bench.dqn_variants",
+    "bench.dqn_goals",
     "bench.pg_learning",
     "bench.scaling",
     "bench.soak",

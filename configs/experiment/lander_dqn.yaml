@@ -8,6 +8,10 @@ env:
 algo:
   hidden: [128, 128]
   dueling: true
+  # L2, not Huber: crashes and rests end episodes with -100 / +100, and Huber's gradient (at
+  # most 1 per sample) fits those terminal values slowly; seed 1 plateaued at 72 % landed in
+  # 600k frames with Huber and met the goal at 340k with L2 (bench/results.md, dqn_goals).
+  loss: l2
   gamma: 0.99
   lr: 5.0e-4
   lr_end: 5.0e-5

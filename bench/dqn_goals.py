@@ -1,13 +1,14 @@
-"""The student paper's two tasks (../shared/seeds/001): its own agent, reproduced faithfully,
-against rlpipe's tuned DQN, over seeds; landing success rates against the paper's 75 %.
+"""DQN presets against their goals over seeds: `lander_dqn` (greedy mean >= 200 and >= 95 %
+landed), and the student paper's two tasks (../shared/seeds/001), its own agent reproduced
+faithfully against rlpipe's tuned DQN, landing success rates against the paper's 75 %.
 
-    .venv/bin/python -m bench.paper_tasks [--seeds 3] [--jobs 1] [--experiments NAME ...]
+    .venv/bin/python -m bench.dqn_goals [--seeds 3] [--jobs 1] [--experiments NAME ...]
 
-Each run is the real `rlpipe train experiment=NAME seed=S` (W&B off, no videos). The tuned
-presets stop once the greedy success rate over 100 episodes reaches their goal (95 %); the
-faithful ones train their whole budget. A third direct-landing row runs the tuned preset with
-the Huber loss and -0.3 per step it had before (RUNS), the ablation behind those two settings.
-Writes its section of bench/results.md.
+Each run is the real `rlpipe train experiment=NAME seed=S` (W&B off, no videos). Presets with a
+goal stop once their greedy evaluation over 100 episodes meets it; the faithful paper agents
+train their whole budget. `direct_tuned_before` runs the tuned direct landing with the Huber
+loss and -0.3 per step it had before (RUNS), the ablation behind those two settings. Writes its
+section of bench/results.md.
 """
 
 from __future__ import annotations
@@ -16,13 +17,12 @@ import argparse
 import os
 from concurrent.futures import ThreadPoolExecutor
 
-import numpy as np
-
 from bench.common import markdown_table, run_experiment, write_section
 
 PAPER_SUCCESS = 0.75
 """The paper's reported landing success rate (direct landing)."""
 RUNS = {
+    "lander_dqn": ("lander_dqn", ()),
     "direct": ("paper_direct_landing", ()),
     "direct_tuned": ("paper_direct_landing_tuned", ()),
     "direct_tuned_before": (
@@ -33,21 +33,23 @@ RUNS = {
     "stable_tuned": ("paper_stable_control_tuned", ()),
 }
 """Run name -> (experiment, overrides). direct_tuned_before: the tuned preset with the Huber loss
-and -0.3 per step it had before 2026-12-13 (the ablation behind its loss and time penalty)."""
+and -0.3 per step it had before 2026-12-13 (the ablation behind its loss and time penalty).
+lander_dqn with the Huber loss it had before is in the dqn_vs_sb3 section (git 1e509ac)."""
+
+
+def per_seed(values: list, fmt: str) -> str:
+    return " / ".join("not met" if v is None else format(v, fmt) for v in values)
 
 
 def row(name: str, summaries: list[dict]) -> list[str]:
-    final = [s["eval/success_rate"] for s in summaries]
-    best = [max(e["success_rate"] for e in s["evaluations"]) for s in summaries]
-    goal = [s.get("goal/frames") for s in summaries]
-    reached = [g for g in goal if g is not None]
-    frames = f", median {np.median(reached):,.0f}" if reached else ""
     return [
         name,
-        " / ".join(f"{f:.0%}" for f in final),
-        " / ".join(f"{b:.0%}" for b in best),
-        f"{len(reached)} of {len(goal)}{frames}",
-        f"{np.median([s['time/total_s'] for s in summaries]):.0f}",
+        per_seed([s["eval/success_rate"] for s in summaries], ".0%"),
+        per_seed([s["eval/mean_return"] for s in summaries], ".1f"),
+        per_seed([max(e["success_rate"] for e in s["evaluations"]) for s in summaries], ".0%"),
+        per_seed([s.get("goal/frames") for s in summaries], ","),
+        per_seed([s.get("goal/train_seconds") for s in summaries], ".0f"),
+        per_seed([s["time/total_s"] for s in summaries], ".0f"),
     ]
 
 
@@ -76,10 +78,12 @@ def main() -> None:
         experiment, extra = RUNS[name]
         label = experiment + (f" ({', '.join(extra)})" if extra else "")
         table.append(row(label, [summaries[name, seed] for seed in range(args.seeds)]))
-    header = ["run", "final success (per seed)", "best evaluation", "goal met (frames)", "run s"]
+    header = ["run", "final success", "final mean return", "best success in training"]
+    header += ["goal met at frames", "train s to goal", "run s"]
     body = markdown_table(header, table)
     body += (
-        f"\n\nSeeds 0 to {args.seeds - 1}; success = the task's own test (direct landing: "
+        f"\n\nPer seed, seeds 0 to {args.seeds - 1}. Success is the task's own test (land: at "
+        "rest on the pad; direct landing: "
         "touchdown on the legs with |vx|, |vy| <= 30 px/s and within 11.5 deg of upright; stable "
         "control: inside the scene, upright and slow until the time limit), greedy, over 100 "
         "episodes on the evaluation env. Final = the run's final evaluation, 100 more episodes "
@@ -92,10 +96,8 @@ def main() -> None:
     chosen = (
         "" if args.experiments == list(RUNS) else " --experiments " + " ".join(args.experiments)
     )
-    command = (
-        f".venv/bin/python -m bench.paper_tasks --seeds {args.seeds} --jobs {args.jobs}{chosen}"
-    )
-    write_section("paper_tasks", body, command=command)
+    command = f".venv/bin/python -m bench.dqn_goals --seeds {args.seeds} --jobs {args.jobs}{chosen}"
+    write_section("dqn_goals", body, command=command)
     print(body)
 
 
