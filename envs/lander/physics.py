@@ -63,8 +63,9 @@ def load_model(visual: bool) -> mujoco.MjModel:
     # Compiled flat, these geoms were flagged as sharing their body's orientation, which makes
     # MuJoCo ignore geom_quat; they are rotated per lander, so clear the flag.
     model.geom_sameframe[moving] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
-    # Bounding volumes are compiled from the sizes; make the terrain boxes' hold any terrain once
-    # and for all, so that a reset only writes positions, orientations and sizes.
+    # Bounding volumes are compiled from the sizes; make the terrain boxes' hold any terrain, so
+    # that they are valid whatever a model's terrain (LanderPhysics.set_terrain then writes each
+    # box's own, and the renderer's model keeps these).
     model.geom_aabb[terrain_geom_ids(model), 3:] = LOOSE_BOUNDS
     model.geom_rbound[terrain_geom_ids(model)] = np.linalg.norm(LOOSE_BOUNDS)
     return model
