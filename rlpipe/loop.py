@@ -167,7 +167,8 @@ class Bookkeeping:
 
     def finish(self, frames: int, extra: dict | None = None) -> dict:
         """The final checkpoint and evaluation; returns the run's summary (``extra`` and the
-        reference figures included; its scalar eval/* figures are logged at ``frames``)."""
+        reference figures included); its scalar eval/* figures are logged at ``frames`` as
+        final/* (Session.record_eval)."""
         session = self.session
         session.save(frames, self.state(frames))
         summary = {
@@ -180,5 +181,7 @@ class Bookkeeping:
         }
         figures = {k: v for k, v in summary.items() if k.startswith("eval/")}
         scalars = {k: v for k, v in figures.items() if not isinstance(v, list)}
-        session.record_eval({**scalars, "train/episodes": self.progress["episodes"]}, frames)
+        session.record_eval(
+            {**scalars, "train/episodes": self.progress["episodes"]}, frames, final=True
+        )
         return summary

@@ -145,11 +145,21 @@ def read_metrics(run_dir: Path) -> tuple[dict[str, np.ndarray], str]:
     if csv_path.is_file():
         with open(csv_path, newline="") as handle:
             rows = list(csv.DictReader(handle))
-        return _columns(rows), "metrics.csv"
+        return _with_final_evaluation(_columns(rows)), "metrics.csv"
     offline = sorted((run_dir / "wandb").glob("offline-run-*"))
     if offline:
-        return _columns(wandb_history(offline[-1])), "wandb"
+        return _with_final_evaluation(_columns(wandb_history(offline[-1]))), "wandb"
     return {"step": np.zeros(0)}, "none"
+
+
+def _with_final_evaluation(columns: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The final evaluation (logged as final/*) becomes the evaluation curve's (eval/*) point
+    at its step, unless an evaluation during training was logged at that same step."""
+    for name in [n for n in columns if n.startswith("final/")]:
+        final = columns[name]
+        during = columns.get("eval/" + name[len("final/") :], np.full_like(final, np.nan))
+        columns["eval/" + name[len("final/") :]] = np.where(np.isfinite(during), during, final)
+    return columns
 
 
 def evaluation_video(run_dir: Path) -> Path | None:

@@ -93,9 +93,13 @@ class Session:
             return self._check_goal(metrics, frames, "train/return_last_100")
         return False
 
-    def record_eval(self, summary: dict[str, float], frames: int) -> bool:
-        """Log an evaluation; True if it meets the evaluation goal."""
-        self.log({**summary, "time/elapsed_s": self.elapsed()}, frames)
+    def record_eval(self, summary: dict[str, float], frames: int, final: bool = False) -> bool:
+        """Log an evaluation; True if it meets the evaluation goal. ``final``: the run's final
+        evaluation, logged as final/* so that it never overwrites an evaluation logged at the
+        same step (the one that met the goal, say); it counts for the goal all the same."""
+        logged = {f"final/{k[5:]}" if final and k.startswith("eval/") else k: v
+                  for k, v in summary.items()}  # fmt: skip
+        self.log({**logged, "time/elapsed_s": self.elapsed()}, frames)
         if self.cfg.eval.goal_on == "eval":
             return self._check_goal(summary, frames, "eval/mean_return")
         return False

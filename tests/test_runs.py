@@ -145,3 +145,24 @@ def test_same_seed_same_metrics_other_seed_different(experiment, tmp_path):
     first, again, other = run("a", 0), run("b", 0), run("c", 1)
     assert first == again
     assert first != other
+
+
+def test_final_evaluation_never_overwrites_the_one_logged_at_its_step(tmp_path):
+    """The last evaluation during training and the final one fall on the same step: metrics.csv
+    keeps both (eval/* and final/*), summary.json carries the final one, and the report's
+    evaluation curve keeps the one made during training at that step."""
+    from conftest import SCALED_RUN
+    from rlpipe.run_data import load_run
+
+    folder = tmp_path / "run"
+    assert cli("train", *SCALED_RUN, "collector.total_frames=512", f"run_dir={folder}") == 0
+    with open(folder / "metrics.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    last = rows[-1]
+    assert int(last["step"]) == 512
+    assert last["eval/mean_return"] and last["final/mean_return"]  # both, in one row
+    summary = json.loads((folder / "summary.json").read_text())
+    assert float(last["final/mean_return"]) == pytest.approx(summary["eval/mean_return"])
+    steps, returns = load_run(folder).curve("eval/mean_return")
+    assert list(steps) == [256, 512]
+    assert returns[-1] == pytest.approx(float(last["eval/mean_return"]))
