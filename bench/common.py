@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import datetime as _dt
 import json
 import os
@@ -12,6 +11,8 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+import numpy as np
 
 RESULTS = Path(__file__).with_name("results.md")
 HEADER = "# rlpipe benchmark results\n\nEach section is rewritten by the script named in it.\n"
@@ -74,11 +75,11 @@ def markdown_table(header: list[str], rows: list[list[object]]) -> str:
 
 
 def run_experiment(
-    experiment: str, seed: int, extra: tuple[str, ...] = (), evaluations: bool = False
+    experiment: str, seed: int, extra: tuple[str, ...] = (), best_success: bool = False
 ) -> dict:
     """Train a preset through the real `rlpipe` command (W&B off); returns its summary.json,
-    with ``evaluations``: also its greedy evaluations from metrics.csv under "evaluations"
-    (a list of {"frames", "mean_return", "success_rate"})."""
+    with ``best_success``: also the best greedy success rate of its evaluation curve (as
+    `rlpipe report` reads it, rlpipe.run_data.read_metrics) under "best/success_rate"."""
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "run"
         command = [
@@ -93,15 +94,9 @@ def run_experiment(
         ]
         subprocess.run(command, check=True, capture_output=True)
         summary = json.loads((folder / "summary.json").read_text())
-        if evaluations:
-            with open(folder / "metrics.csv", newline="") as handle:
-                summary["evaluations"] = [
-                    {
-                        "frames": int(r["step"]),
-                        "mean_return": float(r["eval/mean_return"]),
-                        "success_rate": float(r["eval/success_rate"]),
-                    }
-                    for r in csv.DictReader(handle)
-                    if r.get("eval/mean_return")
-                ]
+        if best_success:
+            from rlpipe.run_data import read_metrics
+
+            columns, _ = read_metrics(folder)
+            summary["best/success_rate"] = float(np.nanmax(columns["eval/success_rate"]))
         return summary

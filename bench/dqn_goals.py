@@ -46,7 +46,7 @@ def row(name: str, summaries: list[dict]) -> list[str]:
         name,
         per_seed([s["eval/success_rate"] for s in summaries], ".0%"),
         per_seed([s["eval/mean_return"] for s in summaries], ".1f"),
-        per_seed([max(e["success_rate"] for e in s["evaluations"]) for s in summaries], ".0%"),
+        per_seed([s["best/success_rate"] for s in summaries], ".0%"),
         per_seed([s.get("goal/frames") for s in summaries], ","),
         per_seed([s.get("goal/train_seconds") for s in summaries], ".0f"),
         per_seed([s["time/total_s"] for s in summaries], ".0f"),
@@ -68,7 +68,7 @@ def main() -> None:
                 RUNS[job[0]][0],
                 job[1],
                 ("eval.video_episodes=0", *RUNS[job[0]][1]),
-                evaluations=True,
+                best_success=True,
             )
             for job in jobs
         }
@@ -78,7 +78,7 @@ def main() -> None:
         experiment, extra = RUNS[name]
         label = experiment + (f" ({', '.join(extra)})" if extra else "")
         table.append(row(label, [summaries[name, seed] for seed in range(args.seeds)]))
-    header = ["run", "final success", "final mean return", "best success in training"]
+    header = ["run", "final success", "final mean return", "best evaluation"]
     header += ["goal met at frames", "train s to goal", "run s"]
     body = markdown_table(header, table)
     body += (
@@ -88,7 +88,8 @@ def main() -> None:
         "control: inside the scene, upright and slow until the time limit), greedy, over 100 "
         "episodes on the evaluation env. Final = the run's final evaluation, 100 more episodes "
         "after training stopped (at the goal for the tuned presets, else at the end of the "
-        "budget); best = the best of the evaluations during training. The paper reports "
+        "budget); best = the best point of the run's evaluation curve (the final evaluation "
+        "counts where no evaluation during training holds its step). The paper reports "
         f"{PAPER_SUCCESS:.0%} successful landings. {args.jobs} run(s) at a time; load average "
         f"{load_before:.2f} before, {os.getloadavg()[0]:.2f} after (2 cores), so run seconds "
         "are those of a shared machine when jobs > 1."

@@ -156,9 +156,9 @@ def _with_final_evaluation(columns: dict[str, np.ndarray]) -> dict[str, np.ndarr
     """The final evaluation (logged as final/*) becomes the evaluation curve's (eval/*) point
     at its step, unless an evaluation during training was logged at that same step."""
     for name in [n for n in columns if n.startswith("final/")]:
-        final = columns[name]
-        during = columns.get("eval/" + name[len("final/") :], np.full_like(final, np.nan))
-        columns["eval/" + name[len("final/") :]] = np.where(np.isfinite(during), during, final)
+        final, key = columns[name], "eval/" + name.removeprefix("final/")
+        during = columns.get(key, np.full_like(final, np.nan))
+        columns[key] = np.where(np.isfinite(during), during, final)
     return columns
 
 

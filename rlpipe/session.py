@@ -97,7 +97,7 @@ class Session:
         """Log an evaluation; True if it meets the evaluation goal. ``final``: the run's final
         evaluation, logged as final/* so that it never overwrites an evaluation logged at the
         same step (the one that met the goal, say); it counts for the goal all the same."""
-        logged = {f"final/{k[5:]}" if final and k.startswith("eval/") else k: v
+        logged = {("final/" + k.removeprefix("eval/") if final and k.startswith("eval/") else k): v
                   for k, v in summary.items()}  # fmt: skip
         self.log({**logged, "time/elapsed_s": self.elapsed()}, frames)
         if self.cfg.eval.goal_on == "eval":
