@@ -5,13 +5,16 @@ All in one run (``.venv/bin/python -m bench.bench_lander_env``), written to benc
 (a) ``LanderEnv`` with N = 1, 16, 256 through a TorchRL rollout and through a ``Collector``;
 (b) Gymnasium's LunarLander-v3 (Box2D) in a plain Python loop;
 (c) TorchRL's ``GymEnv("LunarLander-v3")``, rollout and Collector;
-(d) the ceiling: the same MJCF, models and threads stepped open-loop by ``mujoco.rollout`` in one
-    call per episode-length of random controls, converted to env steps (physics steps / frame skip);
+(d) the ceiling: the same MJCF (each lander's model with its own terrain) stepped open-loop by
+    ``mujoco.rollout`` on the same threads, 16 control steps of random controls per call, converted
+    to env steps (physics steps / frame skip); and (d'), the same open-loop steps through
+    ``mujoco.batch``, the engine the env steps with;
 
-and the measurements behind the design: the timestep (heuristic outcomes, free-fall error and cost
-per timestep), the terrain representation (boxes, mocap boxes, heightfield), the thread count
-for small batches and the pool's chunk size. Every figure is the best of a few repeats (the
-machine is shared).
+and the measurements behind the design: the stepping engine (``mujoco.rollout`` against
+``mujoco.batch``, per control step and open-loop), the timestep (heuristic outcomes, free-fall
+error and cost per timestep), the terrain representation (boxes, mocap boxes, heightfield), the
+terrain boxes' bounding volumes and the thread count for small batches. Every figure is the best
+of a few repeats (the machine is shared).
 """
 
 from __future__ import annotations
@@ -45,7 +48,7 @@ COLLECTOR_BATCHES = 4
 TIMESTEPS = (0.01, 0.005, 0.0025, 0.001)  # the last is the reference
 HEURISTIC_EPISODES = 100
 GOAL_CEILING, GOAL_BOX2D, GOAL_GYMENV = 0.60, 4.0, 1.0
-CHUNK_STUDY_ENVS = 256
+ENGINE_STUDY_ENVS = (1, 256)
 
 
 def best_rate(run: Callable[[], int]) -> float:
@@ -129,30 +132,80 @@ def random_controls(batch: LanderBatch, steps: int, rng: np.random.Generator) ->
     return np.repeat(batch.actuator_controls(actions), batch.physics.frame_skip, axis=1)
 
 
-def ceiling_workload(
-    num_envs: int,
-    rounds: int = 8,
-    horizon: int = 16,
-    between: int = 25,
-    chunk_size: int | None = None,
-):
-    """The physics alone: the same models and threads stepped open-loop by one ``mujoco.rollout``
-    call per round, ``horizon`` control steps of random controls, from the states of a running
-    random-policy batch (so that flight and contact mix as in the env); returns (env steps, s).
-    ``chunk_size``: landers per pool task (None: MuJoCo's default)."""
+class RolloutEngine:
+    """The stepping engine the env had before ``mujoco.batch``, for the ceiling (d) and the engine
+    study: each lander's own MjModel (its terrain copied from the batch), a ``mujoco.rollout``
+    pool with as many threads as the batch (the caller waits), one MjData per thread, and
+    ``mjSTATE_FULLPHYSICS`` state vectors, which carry no solver warm start."""
+
+    SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+    def __init__(self, physics: lander_physics.LanderPhysics) -> None:
+        self.physics = physics
+        self.models = [physics.model_of(i) for i in range(physics.num_envs)]
+        threads = physics.num_threads if physics.num_threads > 1 else 0
+        self.pool = rollout.Rollout(nthread=threads)
+        self.datas = [mujoco.MjData(physics.model) for _ in range(max(threads, 1))]
+        self.nstate = mujoco.mj_stateSize(physics.model, self.SPEC)
+        self._data = mujoco.MjData(physics.model)
+
+    def initial_states(self) -> np.ndarray:
+        """The batch's current states as state vectors, the models' terrains brought up to date."""
+        physics, data = self.physics, self._data
+        rows = physics.terrain_geoms
+        states = np.empty((physics.num_envs, self.nstate))
+        for i, model in enumerate(self.models):
+            for name, values in physics.terrain_fields.items():
+                getattr(model, name)[rows] = values[i]
+            mujoco.mj_setState(model, data, physics.state[i], lander_physics.STATE_SPEC)
+            mujoco.mj_getState(model, data, states[i], self.SPEC)
+        return states
+
+    def rollout(self, state: np.ndarray, controls: np.ndarray) -> np.ndarray:
+        """One call: every lander ``T`` physics steps of ``controls`` (N, T, nu) from ``state``;
+        returns the last states."""
+        n, steps, _ = controls.shape
+        states = np.empty((n, steps, self.nstate))
+        sensors = np.empty((n, steps, self.physics.model.nsensordata))
+        self.pool.rollout(
+            self.models, self.datas, state, np.ascontiguousarray(controls),
+            control_spec=mujoco.mjtState.mjSTATE_CTRL, skip_checks=True, nstep=steps,
+            state=states, sensordata=sensors,
+        )  # fmt: skip
+        return states[:, -1]
+
+
+def engine_workload(num_envs: int, engine: str, per_step: bool, rounds: int = 8, horizon: int = 16):
+    """The physics alone: ``rounds`` times, all landers ``horizon`` control steps of random
+    controls from the states of a running random-policy batch (so that flight and ground contact
+    mix as in the env), through ``engine`` ("rollout": :class:`RolloutEngine`; "batch": the
+    env's ``LanderPhysics``), one call per control step (``per_step``, as an env steps) or one
+    call for all of them (open-loop: the ceiling). Returns (env steps, s) of the stepping only."""
     batch = LanderBatch(num_envs, seed=2)
     batch.reset()
     rng = np.random.default_rng(0)
     physics = batch.physics
+    skip = physics.frame_skip
+    stepper = RolloutEngine(physics) if engine == "rollout" else None
 
     def run() -> tuple[int, float]:
         elapsed = 0.0
         for _ in range(rounds):
-            _random_steps(batch, rng, between)  # untimed: move on to new states
+            _random_steps(batch, rng, 25)  # untimed: move on to new states
             saved = physics.state.copy()
             controls = random_controls(batch, horizon, rng)
+            state = stepper.initial_states() if stepper else None
             start = time.perf_counter()
-            physics.rollout_open_loop(controls, chunk_size)
+            if stepper is None and per_step:
+                for k in range(horizon):
+                    physics.step(controls[:, k * skip])
+            elif stepper is None:
+                physics.rollout_open_loop(controls)
+            elif per_step:
+                for k in range(horizon):
+                    state = stepper.rollout(state, controls[:, k * skip : (k + 1) * skip])
+            else:
+                stepper.rollout(state, controls)
             elapsed += time.perf_counter() - start
             physics.state[:] = saved
         return num_envs * horizon * rounds, elapsed
@@ -274,30 +327,28 @@ def threads_study() -> str:
             actions = np.random.default_rng(0).integers(4, size=(2000, n))
             rates.append(best_rate(lambda b=batch, a=actions: _numpy_loop(b, a)))
         rows.append([n, f"{rates[0] / 1e3:.1f}k", f"{rates[1] / 1e3:.1f}k"])
-    return markdown_table(["N", "calling thread", f"{os.cpu_count()} pool threads"], rows)
-
-
-def chunk_study(num_envs: int = 256) -> str:
-    """Env rollout and ceiling steps/s for several pool chunk sizes (landers per pool task)."""
-    threads = lander_physics.default_num_threads(num_envs)
-    mujoco_default = max(1, num_envs // (10 * threads))  # what the env ships (chunk_size None)
-    sizes = sorted({mujoco_default, 2 * mujoco_default, num_envs // (2 * threads)})
-    sizes.append(num_envs // threads)
-    workloads = {}
-    for size in sizes:
-        env = LanderEnv(num_envs, seed=0)
-        env.batch.physics.chunk_size = size
-        workloads[("rollout", size)] = rollout_workload(env, ROLLOUT_FRAMES[num_envs])
-        workloads[("ceiling", size)] = ceiling_workload(num_envs, chunk_size=size)
-    rate = measure(workloads)
-    rows = []
-    for size in sizes:
-        label = f"{size} (MuJoCo's default, shipped)" if size == mujoco_default else str(size)
-        rows.append([label, k(rate[("rollout", size)]), k(rate[("ceiling", size)])])
     return markdown_table(
-        ["landers per pool task", "env rollout (per-step calls)", "ceiling (one call per round)"],
-        rows,
+        ["N", "calling thread", f"{os.cpu_count()} threads (the caller and the pool's)"], rows
     )
+
+
+def engine_study() -> str:
+    """Physics steps/s (as env steps) of both engines, per control step and open-loop."""
+    variants = [(engine, per_step) for engine in ("rollout", "batch") for per_step in (True, False)]
+    rows = []
+    for n in ENGINE_STUDY_ENVS:
+        rate = measure({v: engine_workload(n, *v) for v in variants})
+        threads = lander_physics.default_num_threads(n)
+        label = f"{n} ({threads} threads)" if threads > 1 else f"{n} (calling thread)"
+        cells = [k(rate[v]) for v in variants]
+        gain = rate[("batch", True)] / rate[("rollout", True)]
+        rows.append([label, *cells, f"{gain:.2f}x"])
+    return markdown_table(
+        ["N", "mujoco.rollout, per control step", "mujoco.rollout, open-loop (d)",
+         "mujoco.batch, per control step (shipped)", "mujoco.batch, open-loop (d')",
+         "per control step: batch / rollout"],
+        rows,
+    )  # fmt: skip
 
 
 def bounds_study(steps: int = 1000) -> str:
@@ -316,7 +367,7 @@ def bounds_study(steps: int = 1000) -> str:
             workloads[tight] = timed(lambda b=batch, a=actions: _numpy_loop(b, a))
         same &= all(np.array_equal(a, b) for a, b in zip(*observations.values()))
         rate = measure(workloads)
-        label = f"{n} ({threads} pool threads)" if threads else f"{n} (calling thread)"
+        label = f"{n} ({threads} threads)" if threads > 1 else f"{n} (calling thread)"
         rows.append([label, k(rate[False]), k(rate[True]), f"{rate[True] / rate[False]:.2f}x"])
     table = markdown_table(["N", "loose bounds", "own bounds (shipped)", "ratio"], rows)
     verdict_line = "identical" if same else "DIFFERENT"
@@ -341,28 +392,33 @@ def verdict(value: float, goal: float) -> str:
 
 
 def speed_tables(lander: dict, box2d: float, gymenv: tuple[float, float]) -> str:
-    header = ["env", "rollout", "Collector", "ceiling (d)", "rollout / ceiling"]
-    header += ["Collector / ceiling", "rollout / Box2D"]
-    rows = [
-        [f"LanderEnv N={n}", k(r), k(c), k(cap), f"{r / cap:.0%}", f"{c / cap:.0%}"]
-        + [f"{r / box2d:.2f}x"]
-        for n, (r, c, cap) in lander.items()
-        if isinstance(n, int)
-    ]
-    rows += [
-        [f"LanderEnv N={n[0]}, reward_components=True", k(r), k(c), k(cap)]
-        + [f"{r / cap:.0%}", f"{c / cap:.0%}", f"{r / box2d:.2f}x"]
-        for n, (r, c, cap) in lander.items()
-        if not isinstance(n, int)
-    ]
-    rows.append(["Gymnasium LunarLander-v3, Python loop", k(box2d), "", "", "", "", "1.00x"])
+    """``lander``: N (or (N, "full")) -> (rollout, Collector, ceiling (d), ceiling (d'))."""
+    header = ["env", "rollout", "Collector", "ceiling (d)", "ceiling (d')", "rollout / (d)"]
+    header += ["Collector / (d)", "rollout / (d')", "rollout / Box2D"]
+    rows = []
+    for n, (r, c, cap, batch_cap) in lander.items():
+        label = f"LanderEnv N={n}" if isinstance(n, int) else f"LanderEnv N={n[0]}, components"
+        rows.append(
+            [label, k(r), k(c), k(cap), k(batch_cap), f"{r / cap:.0%}", f"{c / cap:.0%}"]
+            + [f"{r / batch_cap:.0%}", f"{r / box2d:.2f}x"]
+        )
+    rows.append(["Gymnasium LunarLander-v3, Python loop", k(box2d), *[""] * 6, "1.00x"])
     rows.append(
-        ["TorchRL GymEnv(LunarLander-v3)", k(gymenv[0]), k(gymenv[1]), "", "", ""]
+        ["TorchRL GymEnv(LunarLander-v3)", k(gymenv[0]), k(gymenv[1]), *[""] * 5]
         + [f"{gymenv[0] / box2d:.2f}x"]
     )
-    (r256, c256, cap), (r1, c1, _) = lander[256], lander[1]
+    (r256, c256, cap, batch_cap), (r1, c1, *_) = lander[256], lander[1]
     goals = [
-        ["N=256 / ceiling", verdict(r256 / cap, GOAL_CEILING), verdict(c256 / cap, GOAL_CEILING)],
+        [
+            "N=256 / ceiling (d)",
+            verdict(r256 / cap, GOAL_CEILING),
+            verdict(c256 / cap, GOAL_CEILING),
+        ],
+        [
+            "N=256 / ceiling (d'), not the issue's (d)",
+            verdict(r256 / batch_cap, GOAL_CEILING),
+            verdict(c256 / batch_cap, GOAL_CEILING),
+        ],
         [
             "N=256 / Box2D loop",
             verdict(r256 / box2d, GOAL_BOX2D),
@@ -377,7 +433,7 @@ def speed_tables(lander: dict, box2d: float, gymenv: tuple[float, float]) -> str
     bound = (
         f"The two N=256 goals together: {GOAL_BOX2D:g}x the Box2D loop is "
         f"{k(GOAL_BOX2D * box2d)} steps/s, {GOAL_BOX2D * box2d / cap:.0%} of this run's ceiling "
-        f"(the physics alone, stepped without returning to Python between control steps)."
+        f"(d) and {GOAL_BOX2D * box2d / batch_cap:.0%} of (d')."
     )
     return "\n\n".join(
         [
@@ -396,7 +452,8 @@ def main() -> None:
     for n in BATCH_SIZES:
         workloads[f"rollout {n}"] = rollout_workload(LanderEnv(n, seed=0), ROLLOUT_FRAMES[n])
         workloads[f"collector {n}"] = collector_workload(LanderEnv(n, seed=0), n)
-        workloads[f"ceiling {n}"] = ceiling_workload(n)
+        workloads[f"ceiling {n}"] = engine_workload(n, "rollout", per_step=False)
+        workloads[f"batch ceiling {n}"] = engine_workload(n, "batch", per_step=False)
     for n in (1, 256):  # with the optional nested reward components
         full = LanderEnv(n, seed=0, reward_components=True)
         workloads[f"rollout {n} full"] = rollout_workload(full, ROLLOUT_FRAMES[n])
@@ -408,10 +465,17 @@ def main() -> None:
     rate = measure(workloads)
     load_end = os.getloadavg()[0]
     lander = {
-        n: (rate[f"rollout {n}"], rate[f"collector {n}"], rate[f"ceiling {n}"]) for n in BATCH_SIZES
+        n: tuple(
+            rate[f"{kind} {n}"] for kind in ("rollout", "collector", "ceiling", "batch ceiling")
+        )
+        for n in BATCH_SIZES
     }
     for n in (1, 256):
-        lander[(n, "full")] = (rate[f"rollout {n} full"], rate[f"collector {n} full"], lander[n][2])
+        lander[(n, "full")] = (
+            rate[f"rollout {n} full"],
+            rate[f"collector {n} full"],
+            *lander[n][2:],
+        )
     box2d, gymenv = rate["box2d"], (rate["gymenv rollout"], rate["gymenv collector"])
     body = "\n\n".join(
         [
@@ -421,12 +485,28 @@ def main() -> None:
             f"`torch.set_num_threads(1)`. Load average {load_start:.2f} before and "
             f"{load_end:.2f} after these figures (2 cores: above about 0.5, something else ran).",
             speed_tables(lander, box2d, gymenv),
-            "Ceiling (d): `LanderPhysics.rollout_open_loop`, the same models and thread pool; one "
-            "`mujoco.rollout` call per round steps all landers 16 control steps (32 physics "
-            "steps) of random controls, open-loop, from the states of a running random-policy "
-            "batch, so that flight and ground contact mix as in the env; env steps = physics "
-            f"steps / frame skip (2). Random-policy episodes last {episode_steps} steps on "
-            "average.",
+            "Ceiling (d), the issue's: one `mujoco.rollout` call per round steps all landers 16 "
+            "control steps (32 physics steps) of random controls, open-loop, each on its own "
+            "model (its terrain) with one MjData per thread, on a pool of as many threads as the "
+            "env's, from the states of a running random-policy batch, so that flight and ground "
+            "contact mix as in the env; env steps = physics steps / frame skip (2). Ceiling (d'): "
+            "the same steps as one `mujoco.batch` call (`LanderPhysics.rollout_open_loop`), the "
+            "engine the env steps with, whose caller thread works too and whose solver keeps its "
+            'warm start (see "Stepping engine" below). "components": '
+            "`reward_components=True`. Random-policy episodes last "
+            f"{episode_steps} steps on average.",
+            "### Stepping engine (the physics alone, steps/s)",
+            "The env first stepped with `mujoco.rollout`, one call per control step, like the "
+            "issue's sketch. A rollout call starts every trajectory from a state vector that "
+            "cannot carry the constraint solver's warm start, so each control step's solve "
+            "started cold, and the calling thread slept while the pool worked. "
+            "`mujoco.batch.Batch` (MuJoCo 4.0, which rlpipe pins) keeps each lander's whole "
+            "integration state, warm start included, as a row, and the caller is one of its "
+            "threads: each lander steps "
+            "exactly as one MjData stepped on and on. Same workload as the ceilings (16 random "
+            "control steps per round from running states); per control step = one call per "
+            "control step, as the env does.",
+            engine_study(),
             "### Timestep (why 0.01 s, 2 physics steps per control step)",
             timestep_study(episode_steps),
             "### Terrain representation (one thread, 64 landers)",
@@ -440,13 +520,6 @@ def main() -> None:
             bounds_study(),
             "### Threads for small batches (LanderBatch, numpy loop, steps/s)",
             threads_study(),
-            f"### Pool chunks ({CHUNK_STUDY_ENVS} landers, "
-            f"{lander_physics.default_num_threads(CHUNK_STUDY_ENVS)} threads, steps/s)",
-            "One `mujoco.rollout` call per control step hands the pool N / chunk tasks; the "
-            "ceiling's one call per 16 control steps pays that hand-off 16 times less often. "
-            "Rerun to rerun the fastest size changes (two runs on 2026-12-13: 12 in one, 64 "
-            "in the other, each by 10 to 13 %), so the env keeps MuJoCo's default.",
-            chunk_study(CHUNK_STUDY_ENVS),
         ]
     )
     print(body)

@@ -52,10 +52,8 @@ def actions(env: LanderEnv, rng: np.random.Generator) -> torch.Tensor:
 
 
 def mujoco_warning_count(env: LanderEnv) -> int:
-    """Every warning MuJoCo recorded in the batch's MjData (one per rollout thread)."""
-    return sum(
-        int(d.warning[i].number) for d in env.batch.physics._datas for i in range(len(d.warning))
-    )
+    """Every warning MuJoCo recorded in the landers' simulations."""
+    return env.batch.physics.warnings
 
 
 def soak_phase(

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
 from rlpipe.envs.lander import terrain
 from rlpipe.envs.lander.core import LanderBatch
 from rlpipe.envs.lander.land import FPS, START_Z
-from rlpipe.envs.lander.physics import LanderPhysics
+from rlpipe.envs.lander.physics import STATE_SPEC, LanderPhysics
 
 GRAVITY = -10.0
 CONTROL_DT = 1.0 / FPS
@@ -124,12 +125,12 @@ def test_terrain_bounds_fit_each_box_and_change_no_contact():
         batch.physics.tight_bounds = tight
         batch.reset()
         batches.append(batch)
-    physics = batches[0].physics
-    rows = physics.terrain_geoms
-    for model in physics.models:
-        np.testing.assert_array_equal(model.geom_aabb[rows, 3:], model.geom_size[rows])
-        loose = batches[1].physics.models[0].geom_aabb[rows, 3:]
-        assert (model.geom_aabb[rows, 3] < loose[:, 0]).all()  # the half lengths
+    rows = batches[0].physics.terrain_geoms
+    for i in range(32):
+        tight, loose = (batch.physics.model_of(i) for batch in batches)
+        np.testing.assert_array_equal(tight.geom_aabb[rows, 3:], tight.geom_size[rows])
+        np.testing.assert_array_equal(tight.geom_size[rows], loose.geom_size[rows])
+        assert (tight.geom_aabb[rows, 3] < loose.geom_aabb[rows, 3]).all()  # the half lengths
     actions = np.random.default_rng(0).integers(4, size=(300, 32))
     ended = 0
     for action in actions:
@@ -141,3 +142,30 @@ def test_terrain_bounds_fit_each_box_and_change_no_contact():
         for batch in batches:
             batch.reset(done)
     assert ended > 32  # episodes ended (touchdowns and crashes) and the landers were reset
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_each_lander_steps_as_one_mjdata_stepped_on(threads):
+    """A control step carries each lander's whole state to the next, the solver's warm start
+    included: lander i matches, bit for bit, a plain MjData of its own model (its terrain)
+    advanced by mj_step, whatever the number of threads."""
+    batch = LanderBatch(40, seed=7, num_threads=threads)
+    batch.reset()
+    physics = batch.physics
+    lander = 5
+    model = physics.model_of(lander)
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, physics.state[lander], STATE_SPEC)
+    rng = np.random.default_rng(0)
+    touched = False
+    for _ in range(200):
+        ctrl = np.zeros((40, physics.nu))
+        ctrl[:, physics.actuator["main_engine"]] = rng.uniform(0.0, 1.0, 40)
+        ctrl[:, physics.actuator["left_engine"]] = rng.uniform(0.0, 0.2, 40)
+        legs, hull = physics.step(ctrl)
+        touched |= bool(legs[lander].any() or hull[lander])
+        data.ctrl[:] = ctrl[lander]
+        mujoco.mj_step(model, data, physics.frame_skip)
+        np.testing.assert_array_equal(physics.qpos[lander], data.qpos)
+        np.testing.assert_array_equal(physics.qvel[lander], data.qvel)
+    assert touched  # the comparison covers ground contact, where the warm start matters

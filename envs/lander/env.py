@@ -25,8 +25,9 @@ class LanderEnv(EnvBase):
     Gymnasium's LunarLander-v3 rebuilt in MuJoCo (lander.xml: hull, spring-damped legs with touch
     sensors, thrusters as site actuators, a flat pad between two flags and seeded uneven terrain),
     plus the student paper's two tasks. ``batch_size=[num_envs]``: one :meth:`step` advances all
-    landers through a persistent ``mujoco.rollout.Rollout`` thread pool (one MjData per thread,
-    ``nstep`` = frame skip: 2 physics steps of 0.01 s per 50 Hz control step, 5 per 20 Hz step),
+    landers in one ``mujoco.batch.Batch`` call on a persistent thread pool (one MjData per
+    thread, each lander's state a row, warm start included; ``nstep`` = frame skip: 2 physics
+    steps of 0.01 s per 50 Hz control step, 5 per 20 Hz step),
     and finished landers are reset alone (the ``"_reset"`` mask). Tasks: ``"land"`` (default,
     :class:`~.land.LandTask`), ``"direct_landing"`` and ``"stable_control"``
     (:class:`~.direct_landing.DirectLandingTask`, :class:`~.stable_control.StableControlTask`,
@@ -63,11 +64,12 @@ class LanderEnv(EnvBase):
 
     ## Arguments
     ``num_envs`` (1), ``task`` ("land"), ``continuous`` (False), ``seed`` (None: random),
-    ``device`` ("cpu"; data are produced on the CPU and moved), ``num_threads`` (None: one per
-    core from 64 landers up, else the calling thread), ``reward_components`` (False; True adds
-    the nested ``"reward_components"`` to the specs and the data: 4 to 7 more tensors for TorchRL
-    to move each step: about a third of the steps per second at N = 1, see bench/results.md;
-    the Gymnasium env always has them in ``info``), and the task's options: ``max_steps``,
+    ``device`` ("cpu"; data are produced on the CPU and moved), ``num_threads`` (threads that
+    step the landers, the caller included; None: one per core from 32 landers up, else 1),
+    ``reward_components`` (False; True adds the nested ``"reward_components"`` to the specs and
+    the data: 4 to 7 more tensors for TorchRL to move each step: about a third of the steps per
+    second at N = 1, see bench/results.md; the Gymnasium env always has them in ``info``), and
+    the task's options: ``max_steps``,
     ``gravity``, ``enable_wind``, ``wind_power``, ``turbulence_power``, ``fuel_capacity`` and, for
     the paper's tasks, ``delta_reward``. Bad values raise a one-line ``ValueError``.
     """

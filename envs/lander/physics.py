@@ -1,34 +1,42 @@
 """Batched MuJoCo stepping: N landers advanced in one call into MuJoCo's C code.
 
-:class:`LanderPhysics` owns one MjModel per lander (they differ only in their terrain geoms, so
-each lander gets its own seeded ground), a persistent :class:`mujoco.rollout.Rollout` thread pool
-with one MjData per thread, and preallocated state/control/sensor buffers. One :meth:`step` is one
-``Rollout.rollout`` call with ``nstep = frame_skip``: the pool steps every lander ``frame_skip``
-physics steps with its controls held, and the last physics state becomes the next initial state.
-All per-step work around that call is vectorized numpy over the batch.
+:class:`LanderPhysics` owns one :class:`mujoco.batch.Batch` of N simulations of lander.xml: one
+model whose terrain geoms have per-lander values (``Batch.expand``, so each lander gets its own
+seeded ground), one MjData per thread, and each lander's whole integration state (positions,
+velocities, controls and the constraint solver's warm start) as a row of ``Batch.state``. One
+:meth:`step` is one ``Batch.rollout`` call of ``nstep = frame_skip`` physics steps with the
+controls held, on a persistent thread pool that the calling thread joins. All per-step work
+around that call is vectorized numpy over the batch.
+
+Why ``mujoco.batch`` and not ``mujoco.rollout`` (which the env used first): a rollout call starts
+every trajectory from a state vector without the warm start (its state output cannot return it),
+so each control step's solver started cold, and the calling thread slept while the pool worked.
+The batch keeps the warm start in the state rows, so every lander steps exactly as one MjData
+stepped on and on, and the caller is one of the threads: 1.2 to 1.3x the physics steps per second
+at N = 256 (bench/results.md, lander_env, "Stepping engine").
 """
 
 from __future__ import annotations
 
-import copy
 import os
 from pathlib import Path
 
 import mujoco
 import numpy as np
-from mujoco import rollout
+from mujoco import batch as mujoco_batch
 
 from . import terrain
 
 MODEL_PATH = Path(__file__).with_name("lander.xml")
-#: The rollout's state vector: time, qpos, qvel, act, ... (everything that evolves).
-STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
-#: The rollout's per-step input: actuator controls only (the terrain lives in each model).
-CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL
-#: Landers per pool thread: below 2 x 32 the hand-off to the pool (and, on a shared machine, waiting
+#: A lander's state row (``Batch.state``): time, qpos, qvel, warm start, ctrl, applied forces.
+STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
+#: Landers per thread: below 2 x 16 the hand-off to the pool (and, on a shared machine, waiting
 #: for the second core) costs more than a second thread gains, so small batches step on the
 #: calling thread (bench/bench_lander_env.py, "Threads for small batches").
-MIN_LANDERS_PER_THREAD = 32
+MIN_LANDERS_PER_THREAD = 16
+#: The model fields that differ between landers: the terrain boxes' placement, size and
+#: bounding volumes (written by :meth:`LanderPhysics.set_terrain`).
+TERRAIN_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_aabb", "geom_rbound")
 #: Actuators, in the order of lander.xml's <actuator> block.
 ACTUATORS = (
     "main_engine",
@@ -77,21 +85,21 @@ def terrain_geom_ids(model: mujoco.MjModel) -> np.ndarray:
 
 
 def default_num_threads(num_envs: int) -> int:
-    """Threads for ``num_envs`` landers: one per core, none (calling thread) for small batches."""
+    """Threads for ``num_envs`` landers (the caller included): one per core, or only the calling
+    thread for small batches."""
     cores = os.cpu_count() or 1
-    threads = min(cores, num_envs // MIN_LANDERS_PER_THREAD)
-    return threads if threads > 1 else 0
+    return max(1, min(cores, num_envs // MIN_LANDERS_PER_THREAD))
 
 
 class LanderPhysics:
-    """N MuJoCo landers stepped together through a persistent ``mujoco.rollout.Rollout`` pool.
+    """N MuJoCo landers stepped together by a ``mujoco.batch.Batch`` on a thread pool.
 
     Args:
         num_envs: number of landers N.
         control_dt: seconds per control step; ``frame_skip = control_dt / timestep``.
         gravity: vertical gravity in model units (negative is down).
-        num_threads: rollout threads; ``None`` picks :func:`default_num_threads`, 0 steps on the
-            calling thread.
+        num_threads: threads that step the landers, the calling thread included; ``None`` picks
+            :func:`default_num_threads`, 0 or 1 steps on the calling thread alone.
         timestep: physics timestep in seconds; ``None`` keeps lander.xml's (0.01). Only for
             measuring the timestep's effect (bench/bench_lander_env.py).
     """
@@ -130,34 +138,23 @@ class LanderPhysics:
         self.terrain_vertices = terrain.TERRAIN_VERTICES
         #: (N, 11) vertex heights of each lander's current ground.
         self.terrain_heights = np.zeros((num_envs, terrain.TERRAIN_VERTICES))
-        self.models: list[mujoco.MjModel] = []
-
         threads = default_num_threads(num_envs) if num_threads is None else num_threads
-        self.num_threads = threads
-        self._pool = rollout.Rollout(nthread=threads)
-        #: Landers per pool task in :meth:`step`; None is MuJoCo's default (N / (10 threads)).
-        #: Fewer, larger tasks made no measurable difference (bench/results.md, "Pool chunks").
-        self.chunk_size: int | None = None
+        if not isinstance(threads, int) or threads < 0:
+            raise ValueError(f"num_threads={threads!r} is not allowed: expected an integer >= 0")
+        self.num_threads = max(threads, 1)
         #: Terrain boxes get bounding volumes of their own size at each reset (set_terrain);
         #: False keeps LOOSE_BOUNDS (the benchmark's comparison: same contacts, more pairs).
         self.tight_bounds = True
-        self._datas = [mujoco.MjData(base) for _ in range(max(threads, 1))]
-
         self.nstate = mujoco.mj_stateSize(base, STATE_SPEC)
         self.nq, self.nv, self.nu = base.nq, base.nv, base.nu
-        # The state vector is [time, qpos, qvel, ...]: positions start after the time entry.
-        self._qpos = slice(1, 1 + self.nq)
-        self._qvel = slice(1 + self.nq, 1 + self.nq + self.nv)
-        self._q = slice(1, 1 + self.nq + self.nv)
-        reference = mujoco.MjData(base)
-        initial = np.empty(self.nstate)
-        mujoco.mj_getState(base, reference, initial, STATE_SPEC)
-        self.state = np.tile(initial, (num_envs, 1))
-        #: The state before the last :meth:`step` (two buffers swapped each step, no copy).
-        self.previous_state = self.state.copy()
-        self._control = np.zeros((num_envs, frame_skip, self.nu))
-        self._state_out = np.empty((num_envs, frame_skip, self.nstate))
-        self._sensor_out = np.zeros((num_envs, frame_skip, base.nsensordata))
+        # A new lander's state row: the model's defaults (time 0, cold warm start, no controls).
+        self._initial_state = np.empty(self.nstate)
+        mujoco.mj_getState(base, mujoco.MjData(base), self._initial_state, STATE_SPEC)
+        self._previous_velocity = np.zeros((num_envs, 2))
+        self._records: dict[str, np.ndarray] = {
+            "sensordata": np.zeros((num_envs, frame_skip, base.nsensordata))
+        }
+        self._batch: mujoco_batch.Batch | None = None
         self.configure()
 
     def configure(
@@ -169,8 +166,8 @@ class LanderPhysics:
     ) -> None:
         """Set engine forces (N), the attitude servo's gain (N m s) and torque bound (N m).
 
-        ``None`` keeps lander.xml's value. Call before the first reset: it rebuilds the per-lander
-        models from the base model.
+        ``None`` keeps lander.xml's value. Call before the first reset: it rebuilds the batch (the
+        landers' states and grounds) from the base model.
         """
         base = self.model
         main, lateral = self.actuator["main_engine"], self.actuator["main_engine_lateral"]
@@ -187,23 +184,25 @@ class LanderPhysics:
             base.actuator_biasprm[attitude, 2] = -attitude_gain
         if attitude_torque is not None:
             base.actuator_forcerange[attitude] = (-attitude_torque, attitude_torque)
-        self.models = [copy.copy(base) for _ in range(self.num_envs)]
-        # Views of each model's terrain rows (the boxes have consecutive ids): a reset writes
-        # through them without looking the arrays up again.
+        self._batch = batch = mujoco_batch.Batch(base, self.num_envs, nthread=self.num_threads)
+        #: (N, nstate) state rows of the landers (``STATE_SPEC``), live: the batch steps them.
+        self.state = batch.state
+        self.state[:] = self._initial_state
+        self._ctrl = batch.bind("ctrl")
+        # qpos and qvel follow the time entry, one after the other (the q property's view).
+        row = self.state[0]
+        if (
+            batch.bind("qpos")[0].ctypes.data != row[1:].ctypes.data
+            or batch.bind("qvel")[0].ctypes.data != row[1 + self.nq :].ctypes.data
+        ):
+            raise ValueError("MuJoCo's state rows no longer start with time, qpos, qvel")
+        # Per-lander terrain: views of the expanded fields' terrain rows (consecutive ids), so
+        # that a reset writes through them without looking the arrays up again.
         first = int(self.terrain_geoms[0])
         rows = slice(first, first + len(self.terrain_geoms))
         if not np.array_equal(self.terrain_geoms, np.arange(rows.start, rows.stop)):
             raise ValueError("lander.xml must declare terrain_0 ... terrain_7 one after another")
-        self._terrain_views = [
-            (
-                model.geom_pos[rows],
-                model.geom_quat[rows],
-                model.geom_size[rows],
-                model.geom_aabb[rows],
-                model.geom_rbound[rows],
-            )
-            for model in self.models
-        ]
+        self.terrain_fields = {name: batch.expand(name)[:, rows] for name in TERRAIN_FIELDS}
 
     def _init_feet(self, model: mujoco.MjModel) -> None:
         """Planar geometry of the legs, read from the model, for :meth:`feet`."""
@@ -237,32 +236,39 @@ class LanderPhysics:
         return world_x, world_z.min(axis=1) - self.foot_radius
 
     # ------------------------------------------------------------------ state access
+    # The state row is [time, qpos, qvel, warm start, ...] (checked by configure).
     @property
     def qpos(self) -> np.ndarray:
         """(N, nq) current positions: x, z, angle, left leg, right leg (a view)."""
-        return self.state[:, self._qpos]
+        return self.state[:, 1 : 1 + self.nq]
 
     @property
     def qvel(self) -> np.ndarray:
         """(N, nv) current velocities (a view)."""
-        return self.state[:, self._qvel]
+        return self.state[:, 1 + self.nq : 1 + self.nq + self.nv]
 
     @property
     def q(self) -> np.ndarray:
         """(N, nq + nv) current positions then velocities (a view)."""
-        return self.state[:, self._q]
+        return self.state[:, 1 : 1 + self.nq + self.nv]
 
     @property
     def previous_velocity(self) -> np.ndarray:
-        """(N, 2) vx, vz before the last :meth:`step` (a view)."""
-        return self.previous_state[:, self._qvel.start : self._qvel.start + 2]
+        """(N, 2) vx, vz before the last :meth:`step`."""
+        return self._previous_velocity
+
+    @property
+    def warnings(self) -> int:
+        """MuJoCo warnings raised in the landers' simulations so far (instabilities and the
+        like; 0 in a sound run)."""
+        return int(self._batch.warning[..., 1].sum())
 
     def set_state(self, index: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
         """Place landers ``index`` at ``qpos`` (k, nq) with velocities ``qvel`` (k, nv); their
-        time restarts at 0."""
-        self.state[index] = 0.0
-        self.state[index, self._qpos] = qpos
-        self.state[index, self._qvel] = qvel
+        time restarts at 0, with no controls and a cold solver warm start."""
+        self.state[index] = self._initial_state
+        self.qpos[index] = qpos
+        self.qvel[index] = qvel
 
     def set_terrain(self, index: np.ndarray, heights: np.ndarray) -> None:
         """Give landers ``index`` the grounds of vertex ``heights`` (k, 11), see :mod:`.terrain`."""
@@ -272,69 +278,41 @@ class LanderPhysics:
         # bounding sphere the half diagonal), not load_model's loose ones that hold any terrain:
         # the collision broadphase then skips lander-terrain pairs that cannot touch.
         bounds = size if self.tight_bounds else np.broadcast_to(LOOSE_BOUNDS, size.shape)
-        rbound = np.linalg.norm(bounds, axis=-1)
-        for k, i in enumerate(index):
-            model_pos, model_quat, model_size, model_aabb, model_rbound = self._terrain_views[i]
-            model_pos[:] = pos[k]
-            model_quat[:] = quat[k]
-            model_size[:] = size[k]
-            model_aabb[:, 3:] = bounds[k]
-            model_rbound[:] = rbound[k]
+        fields = self.terrain_fields
+        fields["geom_pos"][index] = pos
+        fields["geom_quat"][index] = quat
+        fields["geom_size"][index] = size
+        fields["geom_aabb"][index, :, 3:] = bounds
+        fields["geom_rbound"][index] = np.linalg.norm(bounds, axis=-1)
 
     # ------------------------------------------------------------------ stepping
     def step(self, ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance every lander one control step with actuator controls ``ctrl`` (N, nu), held
         over the ``frame_skip`` physics steps. Returns the ground contacts: legs (N, 2) bool at
         the end of the step (left, right) and hull (N,) bool, touched during any physics step."""
-        self._control[:] = ctrl[:, None, :]
-        self._pool.rollout(
-            self.models,
-            self._datas,
-            self.state,
-            self._control,
-            control_spec=CONTROL_SPEC,
-            skip_checks=True,
-            nstep=self.frame_skip,
-            state=self._state_out,
-            sensordata=self._sensor_out,
-            chunk_size=self.chunk_size,
-        )
-        self.previous_state, self.state = self.state, self.previous_state
-        np.copyto(self.state, self._state_out[:, -1])
-        touch = self._sensor_out
+        np.copyto(self._previous_velocity, self.qvel[:, :2])
+        self._ctrl[:] = ctrl
+        touch = self._batch.rollout(self.frame_skip, record=("sensordata",), out=self._records)
+        touch = touch["sensordata"]
         # Touch sensors read normal forces, never negative: a positive sum means some contact.
         return touch[:, -1, 1:] > 0.0, np.add.reduce(touch[:, :, 0], axis=1) > 0.0
 
-    def rollout_open_loop(
-        self, controls: np.ndarray, chunk_size: int | None = None
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Step every lander ``T`` physics steps with ``controls`` (N, T, nu) in ONE rollout call.
+    def rollout_open_loop(self, controls: np.ndarray) -> np.ndarray:
+        """Step every lander ``T`` physics steps with ``controls`` (N, T, nu) in ONE batch call,
+        without returning to Python between control steps (the benchmark's measure of the
+        physics alone); returns the touch sensors (N, T, nsensordata)."""
+        steps = controls.shape[1]
+        return self._batch.rollout(steps, controls, record=("sensordata",))["sensordata"]
 
-        The benchmark's ceiling: the same models, data and threads as :meth:`step`, without the
-        per-control-step round trip to Python. ``chunk_size``: landers per pool task (None:
-        MuJoCo's default). Returns the states (N, T, nstate) and the sensor data (N, T,
-        nsensordata); the landers' current state becomes the last one.
-        """
-        n, steps, _ = controls.shape
-        states = np.empty((n, steps, self.nstate))
-        sensors = np.empty((n, steps, self.model.nsensordata))
-        self._pool.rollout(
-            self.models,
-            self._datas,
-            self.state,
-            np.ascontiguousarray(controls),
-            control_spec=CONTROL_SPEC,
-            skip_checks=True,
-            nstep=steps,
-            state=states,
-            sensordata=sensors,
-            chunk_size=chunk_size,
-        )
-        np.copyto(self.state, states[:, -1])
-        return states, sensors
+    def model_of(self, index: int) -> mujoco.MjModel:
+        """A copy of lander ``index``'s model (its own terrain), for any ``mj_`` function."""
+        return self._batch.get_model(index)
 
     def close(self) -> None:
-        """Shut the thread pool down (idempotent)."""
-        if self._pool is not None:
-            self._pool.close()
-            self._pool = None
+        """Shut the thread pool down (idempotent); the last states stay readable."""
+        if self._batch is not None:
+            # The batch lives as long as any view of its memory: keep copies, drop the views.
+            self.state = self.state.copy()
+            self._ctrl = None
+            self.terrain_fields = {}
+            self._batch = None
