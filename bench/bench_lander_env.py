@@ -303,8 +303,8 @@ def terrain_study(steps: int = 400, n: int = 64) -> str:
             model.opt.gravity[2] = gravity
             mujoco.mj_resetData(model, data)
             data.qpos[:2] = x, z
-            state = np.empty((n, mujoco.mj_stateSize(model, lander_physics.STATE_SPEC)))
-            mujoco.mj_getState(model, data, state[0], lander_physics.STATE_SPEC)
+            state = np.empty((n, mujoco.mj_stateSize(model, RolloutEngine.SPEC)))
+            mujoco.mj_getState(model, data, state[0], RolloutEngine.SPEC)
             state[:] = state[0]
             control = np.zeros((n, steps, mujoco.mj_stateSize(model, spec)))
             control[:, :, model.nu :] = model.body_pos[model.body_mocapid >= 0].ravel()

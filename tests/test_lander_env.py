@@ -70,6 +70,11 @@ def test_contract_keys_shapes_and_dtypes():
     assert nxt["observation"].dtype == torch.float32 and nxt["observation"].shape == (5, 20, 8)
     for key in ("done", "terminated", "truncated", "success"):
         assert nxt[key].dtype == torch.bool and nxt[key].shape == (5, 20, 1)
+    # Complete done entries, step and reset alike: LanderEnv skips TorchRL's completion pass.
+    assert torch.equal(nxt["done"], nxt["terminated"] | nxt["truncated"])
+    reset = env.reset()
+    for key in ("done", "terminated", "truncated"):
+        assert reset[key].dtype == torch.bool and reset[key].shape == (5, 1)
     assert nxt["reward"].dtype == torch.float32 and nxt["reward"].shape == (5, 20, 1)
     components = nxt["reward_components"]
     assert sorted(components.keys()) == sorted(env.component_names)

@@ -172,6 +172,14 @@ class LanderEnv(EnvBase):
             entries["reward_components"] = self._components(torch.from_numpy(result.components))
         return self._tensordict(entries)
 
+    @classmethod
+    def _complete_done(cls, done_spec: Composite, data: TensorDictBase) -> TensorDictBase:
+        # TorchRL's EnvBase runs this after every step and reset to add missing done entries and
+        # reshape misshapen ones. _step and _reset always return done, terminated and truncated
+        # in their spec's shape (check_env_specs tests it), so here the pass, about a tenth of a
+        # step at N = 1, has nothing to do (bench/results.md, lander_env).
+        return data
+
     def _components(self, components: torch.Tensor) -> TensorDict:
         """The (N, C) component columns as a nested TensorDict of (N, 1) entries."""
         columns = components.split(1, dim=1)
