@@ -12,8 +12,9 @@ Why ``mujoco.batch`` and not ``mujoco.rollout`` (which the env used first): a ro
 every trajectory from a state vector without the warm start (its state output cannot return it),
 so each control step's solver started cold, and the calling thread slept while the pool worked.
 The batch keeps the warm start in the state rows, so every lander steps exactly as one MjData
-stepped on and on, and the caller is one of the threads: 1.2 to 1.3x the physics steps per second
-at N = 256 (bench/results.md, lander_env, "Stepping engine").
+stepped on and on, and the caller is one of the threads: 1.3 to 1.6x the physics steps per second
+at N = 256 in three runs (bench/results.md, lander_env, "Stepping engine"). At N = 1 a batch call
+costs a few microseconds more (0.8x the physics alone), under 3 % of an env step there.
 """
 
 from __future__ import annotations
