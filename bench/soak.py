@@ -51,11 +51,6 @@ def actions(env: LanderEnv, rng: np.random.Generator) -> torch.Tensor:
     return torch.from_numpy(rng.integers(0, env.batch.task.num_actions, size=n))
 
 
-def mujoco_warning_count(env: LanderEnv) -> int:
-    """Every warning MuJoCo recorded in the landers' simulations."""
-    return env.batch.physics.warnings
-
-
 def soak_phase(
     name: str, task: str, continuous: bool, steps: int, envs: int, seed: int, memory: list
 ) -> dict:
@@ -86,7 +81,7 @@ def soak_phase(
         "phase": name,
         "steps": calls * envs,
         "seconds": seconds,
-        "mujoco_warnings": mujoco_warning_count(env),
+        "mujoco_warnings": env.batch.physics.warnings,
         **counts,
     }
     env.close()

@@ -293,8 +293,8 @@ class LanderPhysics:
         the end of the step (left, right) and hull (N,) bool, touched during any physics step."""
         np.copyto(self._previous_velocity, self.qvel[:, :2])
         self._ctrl[:] = ctrl
-        touch = self._batch.rollout(self.frame_skip, record=("sensordata",), out=self._records)
-        touch = touch["sensordata"]
+        self._batch.rollout(self.frame_skip, record=("sensordata",), out=self._records)
+        touch = self._records["sensordata"]
         # Touch sensors read normal forces, never negative: a positive sum means some contact.
         return touch[:, -1, 1:] > 0.0, np.add.reduce(touch[:, :, 0], axis=1) > 0.0
 
