@@ -10,6 +10,7 @@ from torchrl.data import Binary, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from .finite import FiniteMDP
+from .seeding import as_seed_sequence, generator_states, set_generator_states
 
 OBSERVATIONS = ("index", "one_hot")
 
@@ -66,7 +67,7 @@ class FiniteEnv(EnvBase):
         mdp: FiniteMDP,
         num_envs: int = 1,
         observation: str = "one_hot",
-        seed: int | None = None,
+        seed: int | np.random.SeedSequence | None = None,
         device="cpu",
     ):
         if int(num_envs) < 1:
@@ -79,7 +80,7 @@ class FiniteEnv(EnvBase):
         self._reward = mdp.R
         self._expected = mdp.expected_reward
         self._state = np.zeros(num_envs, dtype=np.int64)
-        self._rng = np.random.default_rng(seed)
+        self._rng = np.random.default_rng(as_seed_sequence(seed))
         shape = self.batch_size
         obs = (
             Categorical(n_s, shape=shape, dtype=torch.int64)
@@ -151,8 +152,15 @@ class FiniteEnv(EnvBase):
             batch_size=self.batch_size,
         )
 
-    def _set_seed(self, seed: int | None) -> None:
-        self._rng = np.random.default_rng(seed)
+    def _set_seed(self, seed: int | np.random.SeedSequence | None) -> None:
+        self._rng = np.random.default_rng(as_seed_sequence(seed))
+
+    def generator_states(self) -> list[dict]:
+        """The state of the batch's generator (one list entry): a checkpoint keeps it."""
+        return generator_states([self._rng])
+
+    def set_generator_states(self, states: list[dict]) -> None:
+        set_generator_states([self._rng], states)
 
 
 class FiniteGymEnv(gym.Env):

@@ -10,6 +10,7 @@ from torchrl.envs.utils import check_env_specs
 
 from rlpipe.envs import LANDER_TASKS, LanderEnv
 from rlpipe.envs.lander.heuristic import heuristic_action
+from rlpipe.envs.seeding import member_seeds
 
 
 def heuristic_policy(env: LanderEnv):
@@ -106,14 +107,15 @@ def test_same_seed_same_trajectory():
 
 
 @pytest.mark.parametrize("task", list(LANDER_TASKS))
-def test_lander_i_of_a_batch_is_a_single_env_seeded_s_plus_i(task):
+def test_lander_i_of_a_batch_is_a_single_env_seeded_with_its_stream(task):
     seed, n, steps = 100, 4, 300
     # A short time limit so that every lander goes through several (partial) resets.
     batched = LanderEnv(num_envs=n, task=task, seed=seed, max_steps=80)
     together = batched.rollout(steps, random_policy(batched, 50), break_when_any_done=False)
     assert together["next", "done"].sum() >= 3 * n, "the comparison must span partial resets"
     for i in range(n):
-        single = LanderEnv(num_envs=1, task=task, seed=seed + i, max_steps=80)
+        stream = member_seeds(seed, n)[i]
+        single = LanderEnv(num_envs=1, task=task, seed=[stream], max_steps=80)
         alone = single.rollout(steps, random_policy(single, 50 + i), break_when_any_done=False)
         for key in (("next", "observation"), ("next", "reward"), ("next", "done")):
             assert torch.equal(together[key][i], alone[key][0]), (i, key)
@@ -213,13 +215,16 @@ def test_options_reach_the_physics():
     light = LanderEnv(num_envs=1, gravity=-5.0, seed=0)
     heavy = LanderEnv(num_envs=1, gravity=-11.0, seed=0)
     idle = torch.zeros(1, dtype=torch.int64)
+    change = []
     for env in (light, heavy):
         td = env.reset()
+        start = float(td["observation"][0, 3])
         for _ in range(20):
             td["action"] = idle
             td = env.step_mdp(env.step(td))
-    # Same start; the heavier world falls faster (vy is observation entry 3).
-    assert heavy.batch.observation[0, 3] < light.batch.observation[0, 3] < 0
+        change.append(env.batch.observation[0, 3] - start)
+    # Same start; the heavier world gains downward speed faster (vy is observation entry 3).
+    assert change[1] < change[0] < 0
     windy = LanderEnv(num_envs=1, enable_wind=True, wind_power=20.0, seed=0)
     calm = LanderEnv(num_envs=1, seed=0)
     for env in (windy, calm):
@@ -252,3 +257,25 @@ def test_render_frames_the_scene_with_pad_and_flags():
     paper = LanderEnv(num_envs=1, task="direct_landing", seed=0)
     paper.reset()
     assert paper.render().shape == (500, 500, 3)
+
+
+def test_envs_of_neighbouring_seeds_share_no_lander():
+    """With ``seed + i`` per lander, seeds 0 and 1 started 15 of 16 landers identically."""
+    starts = [LanderEnv(num_envs=16, seed=seed).reset()["observation"] for seed in (0, 1)]
+    for i in range(16):
+        for j in range(16):
+            assert not torch.equal(starts[0][i], starts[1][j]), (i, j)
+
+
+def test_restored_generator_states_continue_the_episode_stream():
+    env = LanderEnv(num_envs=3, seed=5, max_steps=30)
+    env.rollout(100, break_when_any_done=False)  # several episodes each
+    saved = env.generator_states()
+    following = env.reset()["observation"]
+    fresh = LanderEnv(num_envs=3, seed=5, max_steps=30)
+    first = fresh.reset()["observation"]
+    fresh.set_generator_states(saved)
+    assert torch.equal(fresh.reset()["observation"], following)
+    assert not torch.equal(following, first), "a restored stream must not replay the first episode"
+    with pytest.raises(ValueError, match="one per world"):
+        fresh.set_generator_states(saved[:2])

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from rlpipe.envs import LanderEnv, MarsRover
 from rlpipe.envs.registration import FINITE_WORLDS
+from rlpipe.envs.seeding import member_seeds
 
 WORLDS = {**FINITE_WORLDS, "MarsRoverMisstep": lambda: MarsRover(0.1)}
 FEW = settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -97,11 +98,12 @@ def test_lander_random_actions_stay_finite_and_in_bounds(case, n, seed, steps):
 
 @settings(max_examples=8, deadline=None)
 @given(case=lander_cases, seed=seeds, steps=st.integers(1, 150))
-def test_batched_lander_i_is_the_single_lander_seeded_i(case, seed, steps):
+def test_batched_lander_i_is_the_single_lander_seeded_with_its_stream(case, seed, steps):
     task, continuous, extreme = case
     n = 3
     batch = LanderEnv(n, task=task, continuous=continuous, seed=seed)
-    singles = [LanderEnv(1, task=task, continuous=continuous, seed=seed + i) for i in range(n)]
+    streams = member_seeds(seed, n)
+    singles = [LanderEnv(1, task=task, continuous=continuous, seed=[s]) for s in streams]
     actions = _actions(np.random.default_rng(seed), batch, steps, extreme)
     td = batch.reset()
     tds = [s.reset() for s in singles]

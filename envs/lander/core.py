@@ -3,8 +3,9 @@
 :class:`LanderBatch` ties a task (rewards, ends) to :class:`~.physics.LanderPhysics` (MuJoCo) and
 adds what neither owns: one seeded ``np.random.Generator`` per lander, the engines' random
 dispersion, Gymnasium's wind and turbulence, fuel accounting and the time limit. Lander ``i`` of a
-batch seeded ``s`` draws everything from ``default_rng(s + i)``, in the same order whatever the
-batch size, so it replays exactly like a single lander seeded ``s + i``. Stepping is vectorized
+batch seeded ``s`` draws everything from its own stream (``envs.seeding``: ``s``'s SeedSequence
+spawned at ``i``), in the same order whatever the batch size, so it replays exactly like a
+single lander seeded ``[member_seeds(s, n)[i]]``. Stepping is vectorized
 (a few dozen numpy operations per step whatever N); only resets loop over the landers reset.
 """
 
@@ -14,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..seeding import Seed, generator_states, member_generators, set_generator_states
 from .physics import LanderPhysics
 from .task_base import (
     LEFT,
@@ -68,7 +70,7 @@ class LanderBatch:
         num_envs: int = 1,
         task: str = "land",
         continuous: bool = False,
-        seed: int | None = None,
+        seed: Seed = None,
         num_threads: int | None = None,
         timestep: float | None = None,
         **options: object,
@@ -117,13 +119,17 @@ class LanderBatch:
         self.seed(seed)
 
     # ------------------------------------------------------------------ seeding and resets
-    def seed(self, seed: int | None) -> int:
-        """Seed lander ``i`` with ``seed + i`` (a fresh random base seed for ``None``)."""
-        if seed is None:
-            seed = int(np.random.SeedSequence().generate_state(1)[0])
-        self.base_seed = int(seed)
-        self._rngs = [np.random.default_rng(self.base_seed + i) for i in range(self.num_envs)]
-        return self.base_seed
+    def seed(self, seed: Seed) -> None:
+        """Give lander ``i`` the stream ``i`` of ``seed`` (envs.seeding; None: fresh entropy)."""
+        self._rngs = member_generators(seed, self.num_envs)
+
+    def generator_states(self) -> list[dict]:
+        """Each lander's generator state: a checkpoint keeps them, so that a resumed run draws
+        the episodes that come next instead of replaying the first ones."""
+        return generator_states(self._rngs)
+
+    def set_generator_states(self, states: list[dict]) -> None:
+        set_generator_states(self._rngs, states)
 
     def reset(self, index: np.ndarray | None = None) -> np.ndarray:
         """Start new episodes for landers ``index`` (all by default); the batch's observations."""

@@ -14,6 +14,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
+from ..seeding import Seed
 from .core import LanderBatch
 from .render import LanderRenderer, make_renderer
 
@@ -52,8 +53,11 @@ class LanderEnv(EnvBase):
     them, as the float32 [N, 1] entries of the nested ``"reward_components"``.
 
     ## Starting State
-    Drawn per lander from its own generator: lander ``i`` of an env seeded ``s`` uses seed
-    ``s + i``, so it replays exactly as a single env seeded ``s + i``.
+    Drawn per lander from its own generator: lander ``i`` of an env seeded ``s`` draws from
+    stream ``i`` of ``s`` (``rlpipe.envs.seeding``: ``s``'s SeedSequence spawned at ``i``), so it
+    replays exactly as a single env seeded ``[member_seeds(s, num_envs)[i]]``, and envs seeded
+    differently share no lander's stream. :meth:`generator_states` and
+    :meth:`set_generator_states` save and restore the streams (a checkpoint keeps them).
 
     ## Episode End
     ``"terminated"`` (crash, leaving the scene, at rest / touchdown, out of fuel), ``"truncated"``
@@ -63,7 +67,8 @@ class LanderEnv(EnvBase):
     :attr:`fuel_used` (numpy, [N]): seconds of full main-engine burn so far in each episode.
 
     ## Arguments
-    ``num_envs`` (1), ``task`` ("land"), ``continuous`` (False), ``seed`` (None: random),
+    ``num_envs`` (1), ``task`` ("land"), ``continuous`` (False), ``seed`` (an int, a numpy
+    ``SeedSequence``, a list of one per lander, or None: fresh entropy),
     ``device`` ("cpu"; data are produced on the CPU and moved), ``num_threads`` (threads that
     step the landers, the caller included; None: one per core from 32 landers up, else 1),
     ``reward_components`` (False; True adds the nested ``"reward_components"`` to the specs and
@@ -79,7 +84,7 @@ class LanderEnv(EnvBase):
         num_envs: int = 1,
         task: str = "land",
         continuous: bool = False,
-        seed: int | None = None,
+        seed: Seed = None,
         device: Any = "cpu",
         num_threads: int | None = None,
         reward_components: bool = False,
@@ -130,8 +135,15 @@ class LanderEnv(EnvBase):
         self._column = (n, 1)
 
     # ------------------------------------------------------------------ EnvBase
-    def _set_seed(self, seed: int | None) -> None:
+    def _set_seed(self, seed: Seed) -> None:
         self.batch.seed(seed)
+
+    def generator_states(self) -> list[dict]:
+        """Each lander's generator state (see ## Starting State)."""
+        return self.batch.generator_states()
+
+    def set_generator_states(self, states: list[dict]) -> None:
+        self.batch.set_generator_states(states)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
         index = None
