@@ -48,9 +48,7 @@ def member_seeds(seed: Seed, n: int) -> list[np.random.SeedSequence]:
             )
         return list(seed)
     root = as_seed_sequence(seed)
-    return [
-        np.random.SeedSequence(root.entropy, spawn_key=(*root.spawn_key, i)) for i in range(n)
-    ]
+    return [np.random.SeedSequence(root.entropy, spawn_key=(*root.spawn_key, i)) for i in range(n)]
 
 
 def member_generators(seed: Seed, n: int) -> list[np.random.Generator]:
