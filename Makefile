@@ -1,5 +1,7 @@
 # Two commands set everything up on a fresh machine: `make train` and `make test`.
-# Each builds .venv on first use: torch 2.13.0 (CPU build) first, then rlpipe with its extras.
+# Each first checks the system libraries (scripts/system_deps.sh: OSMesa for off-screen MuJoCo
+# rendering, installed with apt-get where it can be), then builds .venv on first use: torch
+# 2.13.0 (CPU build) first, then rlpipe with its extras.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -7,9 +9,11 @@ comma  := ,
 EXTRAS ?= dev
 STAMP  := $(VENV)/.installed-$(subst $(comma),-,$(EXTRAS))
 export MUJOCO_GL ?= osmesa
-export PYOPENGL_PLATFORM ?= osmesa
 
-.PHONY: train test bench lint format clean
+.PHONY: train test bench notebooks system lint format clean
+
+system:
+	@PYTHON=$(PYTHON) scripts/system_deps.sh
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -18,17 +22,20 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	touch $@
 
-train: $(STAMP)
+train: system $(STAMP)
 	$(BIN)/rlpipe train experiment=lander_dqn
 
-test: $(STAMP)
+test: system $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/python -m pytest -q --durations=15
 
-bench:  # SB3 for the comparison, Ray for the scaling figures
+bench: system  # SB3 for the comparison, Ray for the scaling figures
 	$(MAKE) EXTRAS=dev,bench,distributed $(VENV)/.installed-dev-bench-distributed
 	$(BIN)/python -m bench.run_all
+
+notebooks: system $(STAMP)  # executes notebooks/*.ipynb on real runs and keeps their outputs
+	$(BIN)/python notebooks/execute.py
 
 lint format: $(STAMP)
 	$(BIN)/ruff format .
