@@ -7,13 +7,10 @@ from typing import Any
 
 from rlpipe import checkpoint, make
 from rlpipe.config import RlpipeError
-from rlpipe.evaluate import run_episodes, save_video
+from rlpipe.evaluate import recorded_episodes
 from rlpipe.fileio import write_json
 from rlpipe.runs import RunFolder
 from rlpipe.session import compose_resume
-
-VIDEO_FPS = {"lander": 50}
-"""Frames per second of evaluation videos, by env.name (the env's control rate)."""
 
 
 def evaluate_run(
@@ -35,15 +32,12 @@ def evaluate_run(
         cfg.env, num_envs=min(cfg.eval.num_envs, episodes), seed=cfg.seed + make.EVAL_SEED_OFFSET
     )
     policy = make.ALGOS[cfg.algo.name].policy(cfg, payload["state"], env)
-    render = getattr(env, "render", None) if cfg.env.name == "lander" else None
-    stats = run_episodes(env, policy, episodes, record=record if render else 0, render=render)
-    result: dict[str, Any] = {**stats.summary(), "checkpoint/frames": payload["frames"]}
     stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    for i, frames in enumerate(stats.frames):
-        path = save_video(
-            frames, run.videos / f"eval-{stamp}-{i}.mp4", VIDEO_FPS.get(cfg.env.name, 30)
-        )
-        result[f"video/{i}"] = str(path)
+    done = recorded_episodes(env, policy, episodes, record, run.videos, f"eval-{stamp}")
+    result: dict[str, Any] = {**done.stats.summary(), "checkpoint/frames": payload["frames"]}
+    result.update({f"video/{i}": str(path) for i, path in enumerate(done.videos)})
+    if done.skipped:
+        result["video/skipped"] = done.skipped
     (run.path / "eval").mkdir(exist_ok=True)
     write_json(run.path / "eval" / f"eval-{stamp}.json", result)
     return result

@@ -15,7 +15,7 @@ from torchrl.envs import EnvBase, RewardSum, TransformedEnv
 
 from rlpipe import make
 from rlpipe.config import RlpipeError
-from rlpipe.evaluate import run_episodes, save_video
+from rlpipe.evaluate import recorded_episodes, run_episodes
 
 
 class NonFiniteError(RlpipeError):
@@ -94,22 +94,17 @@ class Schedule:
 
 def final_evaluation(session, actor, eval_env, frames: int) -> dict:
     """The final greedy evaluation, with videos of its first episodes where the env renders
-    (saved in the run's videos/ and logged to W&B); returns its eval/* summary."""
+    (saved in the run's videos/ and logged to W&B); returns its eval/* summary, with
+    ``video/skipped`` naming the cause where videos were asked for and could not be made."""
     cfg = session.cfg
-    render = eval_env.render if cfg.env.name == "lander" else None
     with session.evaluating():
-        final = run_episodes(
-            eval_env,
-            actor,
-            cfg.eval.episodes,
-            record=cfg.eval.video_episodes if render else 0,
-            render=render,
+        final = recorded_episodes(
+            eval_env, actor, cfg.eval.episodes, cfg.eval.video_episodes, session.run.videos, "final"
         )
-    fps = round(1.0 / eval_env.batch.task.control_dt) if render else 0  # the task's rate
-    for i, clip in enumerate(final.frames):
-        path = save_video(clip, session.run.videos / f"final-{i}.mp4", fps=fps)
+    for i, path in enumerate(final.videos):
         session.tracker.wandb.log_video(f"eval/video_{i}", str(path), frames)
-    return final.summary()
+    skipped = {"video/skipped": final.skipped} if final.skipped else {}
+    return {**final.stats.summary(), **skipped}
 
 
 class Bookkeeping:

@@ -119,8 +119,13 @@ def lander(run: RunData, folder: Path, prefix: str, episodes: int) -> list[str]:
                 ]
     video = evaluation_video(run.path)
     if video is None:
-        return [*lines, "No evaluation video in videos/ or the W&B files.", ""]
-    frames, times = lander_plots.video_frames(video, STRIP_FRAMES)
+        why = run.summary.get("video/skipped")
+        because = f": the run recorded none ({why})" if why else " in videos/ or the W&B files"
+        return [*lines, f"No frame strip: no evaluation video{because}.", ""]
+    try:
+        frames, times = lander_plots.video_frames(video, STRIP_FRAMES)
+    except Exception as err:  # noqa: BLE001 - an unreadable video costs the strip, not the report
+        return [*lines, f"No frame strip: `{video.name}` could not be read ({err}).", ""]
     height, width = frames[0].shape[:2]
     figure, ax = plots.new_figure(12.0, 12.0 * height / (width * len(frames)) + 0.1)
     lander_plots.draw_frame_strip(ax, frames, times)

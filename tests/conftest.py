@@ -30,6 +30,20 @@ def rlpipe(*args: str, cwd: Path, timeout: float = 600, env: dict | None = None)
     )
 
 
+@pytest.fixture
+def renderer() -> None:
+    """For tests that need MuJoCo's off-screen renderer: skipped, with the reason, where none
+    can start; under CI (CI=true) that is a failure, so CI always exercises video."""
+    from rlpipe.video import renderer_problem
+
+    problem = renderer_problem()
+    if problem is None:
+        return
+    if os.environ.get("CI", "").lower() == "true":
+        pytest.fail(f"CI must render, and the renderer cannot start: {problem}")
+    pytest.skip(f"no off-screen renderer: {problem}")
+
+
 def cli(*args: str) -> int:
     """Run the CLI in-process (fast); returns its exit code."""
     from rlpipe.cli import main

@@ -243,7 +243,7 @@ def test_time_limit_truncates_outside_the_physics():
     assert not td["next", "truncated"][:, :-1].any()
 
 
-def test_render_frames_the_scene_with_pad_and_flags():
+def test_render_frames_the_scene_with_pad_and_flags(renderer):
     env = LanderEnv(num_envs=2, seed=0)
     env.reset()
     frame = env.render(1)

@@ -21,8 +21,8 @@ GYM_IDS = {
 
 @pytest.mark.parametrize("gym_id", list(GYM_IDS))
 def test_gymnasium_env_checker(gym_id):
-    env = gym.make(gym_id, render_mode="rgb_array")
-    check_env(env.unwrapped, skip_render_check=False)
+    env = gym.make(gym_id)
+    check_env(env.unwrapped, skip_render_check=True)  # rendering: the test below
     task, continuous = GYM_IDS[gym_id]
     assert env.unwrapped.batch.task.name == task
     assert isinstance(env.action_space, gym.spaces.Box) == continuous
@@ -78,7 +78,12 @@ def test_invalid_gym_actions_raise():
             continuous.step(bad)
 
 
-def test_render_rgb_array():
+@pytest.mark.parametrize("gym_id", list(GYM_IDS))
+def test_gymnasium_env_checker_renders(gym_id, renderer):
+    check_env(gym.make(gym_id, render_mode="rgb_array").unwrapped, skip_render_check=False)
+
+
+def test_render_rgb_array(renderer):
     env = gym.make("rlpipe/Lander-v0", render_mode="rgb_array")
     env.reset(seed=0)
     env.step(2)

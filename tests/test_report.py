@@ -65,7 +65,7 @@ def _curves(path: Path) -> list[dict]:
         return list(csv.DictReader(handle))
 
 
-def test_lander_report_writes_curves_landings_and_frames(runs, capsys):
+def test_lander_report_writes_curves_landings_and_frames(runs, capsys, renderer):
     run = runs / "lander"
     assert cli("report", str(run), "episodes=4") == 0
     report = run / "report" / "report.md"

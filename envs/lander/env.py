@@ -212,6 +212,11 @@ class LanderEnv(EnvBase):
         return self.batch.fuel_used.copy()
 
     # ------------------------------------------------------------------ extras
+    @property
+    def render_fps(self) -> int:
+        """Frames per second of a video of :meth:`render` frames: the task's control rate."""
+        return round(1.0 / self.batch.task.control_dt)
+
     def render(self, index: int = 0) -> np.ndarray:
         """(H, W, 3) uint8 frame of lander ``index``: the whole scene, pad and flags included."""
         if self._renderer is None:

@@ -1,0 +1,84 @@
+"""Videos are an extra: a renderer that cannot start or fails costs a run its videos, never its
+result (real `rlpipe` processes with renderers that cannot start)."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import pytest
+import torch
+
+from conftest import rlpipe
+from rlpipe.envs import LanderEnv
+from rlpipe.evaluate import recorded_episodes, run_episodes
+
+TINY_LANDER = [
+    "experiment=lander_dqn",
+    "collector.total_frames=1000",
+    "collector.init_random_frames=500",
+    "algo.updates_per_batch=1",
+    "algo.compile=false",
+    "eval.episodes=3",
+    "eval.num_envs=3",
+    "eval.every_frames=500",
+    "eval.video_episodes=2",
+    "checkpoint.every_frames=500",
+    "logger.every_frames=500",
+    "logger.wandb.mode=offline",
+]
+BROKEN_RENDERERS = {
+    "glfw without a display": {"MUJOCO_GL": "glfw"},
+    "an unknown MUJOCO_GL": {"MUJOCO_GL": "no-such-renderer"},
+    "egl against an osmesa PyOpenGL": {"MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "osmesa"},
+}
+
+
+@pytest.mark.parametrize("setting", list(BROKEN_RENDERERS))
+def test_a_run_whose_renderer_cannot_start_ends_well_without_videos(setting, tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "PYOPENGL_PLATFORM")}
+    env = {**env, **BROKEN_RENDERERS[setting], "WANDB_SILENT": "true"}
+    folder = tmp_path / "run"
+    done = rlpipe("train", *TINY_LANDER, f"run_dir={folder}", cwd=tmp_path, env=env)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "Traceback" not in done.stderr
+    warnings = [line for line in done.stderr.splitlines() if "videos skipped" in line]
+    assert len(warnings) == 1, done.stderr[-2000:]
+    assert "fix:" in warnings[0]
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["eval/episodes"] == 3 and np.isfinite(summary["eval/mean_return"])
+    assert "fix:" in summary["video/skipped"]
+    assert list((folder / "checkpoints").glob("step_*.pt"))
+    assert (folder / "metrics.csv").read_text().count("\n") >= 2
+    assert list((folder / "wandb").glob("offline-run-*/*.wandb"))
+    assert not list(folder.glob("videos/*.mp4"))
+    report = rlpipe("report", str(folder), "episodes=2", cwd=tmp_path, env=env)
+    assert report.returncode == 0, report.stderr[-2000:]
+    text = (folder / "report" / "report.md").read_text()
+    assert "No frame strip: no evaluation video: the run recorded none" in text
+    assert "g0_landings.png" in text  # everything else is drawn
+
+
+def test_a_renderer_failing_mid_evaluation_costs_only_the_frames(tmp_path):
+    env = LanderEnv(num_envs=4, seed=0, max_steps=40)
+    calls = {"n": 0}
+
+    def flaky(index: int) -> np.ndarray:
+        calls["n"] += 1
+        if calls["n"] > 5:
+            raise RuntimeError("GL context lost")
+        return np.zeros((8, 8, 3), dtype=np.uint8)
+
+    def idle(td):
+        return td.set("action", torch.zeros(4, dtype=torch.int64))
+
+    stats = run_episodes(env, idle, episodes=6, record=2, render=flaky)
+    plain = run_episodes(LanderEnv(num_envs=4, seed=0, max_steps=40), idle, episodes=6)
+    assert stats.frames == [] and "GL context lost" in stats.render_error
+    assert np.array_equal(stats.returns, plain.returns)  # the same episodes, all of them
+    env.render = flaky  # the same failure through the recording path
+    calls["n"] = 0
+    recorded = recorded_episodes(env, idle, 6, 2, tmp_path / "videos", "final")
+    assert recorded.videos == [] and "GL context lost" in recorded.skipped
+    assert len(recorded.stats.returns) == 6
