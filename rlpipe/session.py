@@ -16,6 +16,7 @@ from typing import Any
 import torch
 
 from rlpipe import checkpoint
+from rlpipe.closing import closing_lines
 from rlpipe.config import Composed, RlpipeError, compose_run
 from rlpipe.loop import NonFiniteError
 from rlpipe.runs import RunFolder
@@ -178,6 +179,7 @@ def train(composed: Composed) -> int:
         summary["run/interrupted_by"] = signal.Signals(session.signal).name
     run.write_summary(summary)
     session.tracker.close(summary)
+    print("\n".join(closing_lines(composed, summary, str(run.path))), flush=True)
     return EXIT_CODES.get(session.signal, 0)
 
 
