@@ -7,6 +7,7 @@
     rlpipe eval RUN_DIR [episodes=N] [video=K]         evaluate a run's latest checkpoint
     rlpipe report RUN_DIR [RUN_DIR ...] [out=FOLDER]   plots and report.md of runs and sweeps
     rlpipe list                                        experiments, environments, algorithms
+    rlpipe --version                                   the version of rlpipe
 
 A bad config or bad input ends with one line on stderr naming what is wrong and what is
 allowed, exit code 2, and no run folder.
@@ -14,6 +15,7 @@ allowed, exit code 2, and no run folder.
 
 from __future__ import annotations
 
+import logging
 import sys
 import warnings
 
@@ -24,6 +26,8 @@ USAGE = __doc__.split("\n\n")[1]
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    # TorchRL's INFO lines (storage initialised, ...) would bury rlpipe's own closing lines.
+    logging.getLogger("torchrl").setLevel(logging.WARNING)
     try:
         return _dispatch(argv)
     except RlpipeError as err:
@@ -39,6 +43,11 @@ def _dispatch(argv: list[str]) -> int:
         print(f"usage:\n{USAGE}")
         return 0 if argv else 2
     command, rest = argv[0], argv[1:]
+    if command in ("--version", "-V", "version"):
+        from rlpipe import __version__
+
+        print(f"rlpipe {__version__}")
+        return 0
     if command == "train":
         return _train(rest)
     if command == "eval":
@@ -47,7 +56,7 @@ def _dispatch(argv: list[str]) -> int:
         return _list()
     if command == "report":
         return _report(rest)
-    raise RlpipeError(f"unknown command {command!r}; allowed: train, eval, report, list")
+    raise RlpipeError(f"unknown command {command!r}; allowed: train, eval, report, list, --version")
 
 
 def _overrides(args: list[str]) -> list[str]:

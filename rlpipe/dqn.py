@@ -174,5 +174,5 @@ def _step_exploration(algo, explore, replay, batch_frames, frames, cfg, progress
         replay.sampler.beta = algo.beta_start + fraction * (1.0 - algo.beta_start)
 
 
-ALGORITHM = make.Algorithm(train=train, policy=greedy_policy)
+ALGORITHM = make.Algorithm(train=train, policy=greedy_policy, discrete_actions=True)
 __all__ = ["ALGORITHM", "NonFiniteError", "train", "update"]

@@ -111,6 +111,8 @@ class Algorithm:
     """env.name values it accepts; None: any env."""
     relative_goal: bool = False
     """Measures policy iteration on finite worlds, so eval.goal_fraction can set its goal."""
+    discrete_actions: bool = False
+    """Needs discrete actions (a Q-value per action)."""
 
 
 class Registry(Mapping):
@@ -178,8 +180,6 @@ def check_compatible(cfg: RunConfig) -> None:
             f"does not fit algo {cfg.algo.name} on env {cfg.env.name}",
         )
     _check_collection(cfg)
-    if cfg.env.name == "lander":  # the lander checks its options when it is built
-        make_env(cfg.env, num_envs=1).close()
     if cfg.env.name == "gym":
         import gymnasium as gym
 
@@ -190,6 +190,40 @@ def check_compatible(cfg: RunConfig) -> None:
                 "a registered Gymnasium id such as LunarLander-v3, CartPole-v1 or rlpipe/Lander-v0",
                 "is unknown",
             )
+    if cfg.env.name in ("lander", "gym"):  # built once: their options are checked on building
+        _check_actions(cfg, _probe_env(cfg.env))
+
+
+def _probe_env(env_cfg) -> EnvBase:
+    """A one-world env of ``env_cfg``; what its factory refuses becomes one line."""
+    try:
+        return make_env(env_cfg, num_envs=1)
+    except ConfigError:
+        raise
+    except Exception as err:  # noqa: BLE001 - whatever gymnasium.make raises for bad kwargs
+        cause = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        raise ConfigError(
+            "env.kwargs",
+            dict(env_cfg.kwargs),
+            f"keyword arguments and values {env_cfg.id} takes",
+            f"is refused ({cause})",
+        ) from None
+
+
+def _check_actions(cfg: RunConfig, env: EnvBase) -> None:
+    try:
+        discrete = not env.action_spec_unbatched.dtype.is_floating_point
+    finally:
+        env.close()
+    if ALGOS[cfg.algo.name].discrete_actions and not discrete:
+        lander = cfg.env.name == "lander"
+        key, value = ("env.continuous", True) if lander else ("env.id", cfg.env.id)
+        raise ConfigError(
+            key,
+            value,
+            f"an env with discrete actions for algo {cfg.algo.name} (one Q-value per action)",
+            "has continuous actions",
+        )
 
 
 def _check_collection(cfg: RunConfig) -> None:

@@ -41,6 +41,25 @@ BAD_CONFIG = [
         ["algo.minibatch_size", "100000", "frames_per_batch"],
     ),
     (["experiment=walker_reinforce", "env.start=42"], ["env.start", "42", "allowed"]),
+    # list- and dict-valued keys
+    ([DQN, "algo.hidden=[]"], ["algo.hidden", "[]", "non-empty list of integers"]),
+    ([DQN, "algo.hidden=[[64,64]]"], ["algo.hidden", "[[64, 64]]", "list of integers"]),
+    ([DQN, "algo.hidden=[-8]"], ["algo.hidden", "[-8]", ">= 1"]),
+    ([DQN, "algo.hidden=[true]"], ["algo.hidden", "True", "Integer"]),
+    (["experiment=walker_reinforce", "algo.hidden=[]"], ["algo.hidden", "non-empty"]),
+    (["experiment=lander_ppo", "algo.hidden=[0,64]"], ["algo.hidden", "[0, 64]", ">= 1"]),
+    ([DQN, "logger.wandb.tags=[[a]]"], ["logger.wandb.tags", "list of strings"]),
+    (["experiment=lander_dqn", "env.options.gravity=-5"], ["+env.options.gravity", "adds"]),
+    (["experiment=lander_dqn", "env.options=[1]"], ["env.options", "a mapping"]),
+    (["experiment=lander_dqn", "+env.options.bogus=1"], ["env.options", "bogus", "gravity"]),
+    (["experiment=lander_dqn", "+env.options.gravity=[1]"], ["gravity", "expected a number"]),
+    (["experiment=lander_dqn", "env.continuous=true"], ["env.continuous", "discrete actions"]),
+    (["experiment=lunarlander_box2d_dqn", "+env.kwargs.bogus=1"], ["env.kwargs", "bogus"]),
+    (["experiment=lunarlander_box2d_dqn", "env.kwargs=[1]"], ["env.kwargs", "a mapping"]),
+    (
+        ["experiment=lunarlander_box2d_dqn", "+env.kwargs.continuous=true"],
+        ["env.id", "LunarLander-v3", "discrete actions"],
+    ),
 ]
 
 

@@ -42,6 +42,16 @@ BAD_TRAIN = [
 ]
 
 
+def test_version_and_unknown_commands(capsys):
+    from rlpipe import __version__
+
+    assert cli("--version") == 0
+    assert capsys.readouterr().out.strip() == f"rlpipe {__version__}"
+    assert cli("fly") == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--version" in err[0] and "'fly'" in err[0], err
+
+
 @pytest.mark.parametrize(("args", "words"), BAD_TRAIN, ids=[" ".join(a) for a, _ in BAD_TRAIN])
 def test_bad_train_input_is_one_clear_line(args, words, in_tmp, capsys):
     code = cli("train", *args, f"run_dir={in_tmp / 'run'}")

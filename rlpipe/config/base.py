@@ -62,8 +62,21 @@ def one_of(*choices: Any) -> Check:
     return Check(lambda v: v in choices, "one of " + ", ".join(map(str, choices)))
 
 
-def each(check: Check) -> Check:
-    return Check(lambda vs: all(check.test(v) for v in vs), f"a list of {check.allowed}")
+def each(check: Check | None = None, kind: type = int, nonempty: bool = False) -> Check:
+    """A flat list of ``kind`` values (no nested lists, no booleans for numbers), each passing
+    ``check``; ``nonempty``: at least one."""
+
+    def test(values: Any) -> bool:
+        if not isinstance(values, (list, tuple)) or (nonempty and not values):
+            return False
+        return all(
+            isinstance(v, kind) and not isinstance(v, bool) and (check is None or check.test(v))
+            for v in values
+        )
+
+    name = {int: "integers", str: "strings", float: "numbers"}.get(kind, kind.__name__)
+    what = f"{name} ({check.allowed.removeprefix('a number ')})" if check else name
+    return Check(test, f"a {'non-empty ' if nonempty else ''}list of {what}")
 
 
 def optional(check: Check) -> Check:

@@ -163,7 +163,20 @@ def _explain(cause: BaseException | None, err: BaseException) -> RlpipeError:
     field_name = key.rsplit(".", 1)[-1]
     msg = str(cause).splitlines()[0]
     value = getattr(cause, "value", None)
-    if "not in" in msg or "Key '" in msg and "not" in msg or "Could not override" in str(err):
+    if "Cannot merge DictConfig with ListConfig" in msg:
+        return ConfigError(
+            key, NO_VALUE, f"a mapping, e.g. +{key}={{name:value}}", "is a list, not a mapping"
+        )
+    unknown = "not in" in msg or "Key '" in msg and "not" in msg or "Could not override" in str(err)
+    if unknown and not dataclasses.is_dataclass(schema):  # a key of a free-form dict field
+        parent = key.rsplit(".", 1)[0]
+        return ConfigError(
+            key,
+            NO_VALUE,
+            f"+{key}=VALUE adds it (Hydra's + prefix adds a key to the mapping {parent})",
+            "is not in the config yet",
+        )
+    if unknown:
         allowed = ", ".join(_schema_fields(schema)) if dataclasses.is_dataclass(schema) else "?"
         return ConfigError(
             key, value, f"the keys of {schema.__name__}: {allowed}", "is not a known key"

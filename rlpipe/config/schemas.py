@@ -124,7 +124,7 @@ class DQNConfig(Schema):
 
     name: str = opt("dqn", one_of("dqn"))
     """Registry key in rlpipe.make.ALGOS."""
-    hidden: list[int] = opt(factory=lambda: [256, 256], check=each(ge(1)))
+    hidden: list[int] = opt(factory=lambda: [256, 256], check=each(ge(1), nonempty=True))
     """Hidden layer widths of the Q-network MLP."""
     activation: str = opt("relu", one_of("relu", "tanh", "elu", "sigmoid"))
     """Activation between the hidden layers."""
@@ -202,7 +202,7 @@ class ReinforceConfig(Schema):
 
     name: str = opt("reinforce", one_of("reinforce"))
     """Registry key in rlpipe.make.ALGOS."""
-    hidden: list[int] = opt(factory=lambda: [16], check=each(ge(1)))
+    hidden: list[int] = opt(factory=lambda: [16], check=each(ge(1), nonempty=True))
     """Hidden layer widths of the policy MLP (and of the baseline's; the lecture: "not too many
     hidden neurons")."""
     activation: str = opt("tanh", one_of("relu", "tanh", "elu", "sigmoid"))
@@ -232,7 +232,7 @@ class ActorCriticConfig(Schema):
 
     name: str = opt("ppo", one_of("a2c", "ppo"))
     """Which loss (registry key in rlpipe.make.ALGOS): TorchRL's A2CLoss or ClipPPOLoss."""
-    hidden: list[int] = opt(factory=lambda: [64, 64], check=each(ge(1)))
+    hidden: list[int] = opt(factory=lambda: [64, 64], check=each(ge(1), nonempty=True))
     """Hidden layer widths of the policy MLP and of the (separate) value MLP."""
     activation: str = opt("tanh", one_of("relu", "tanh", "elu", "sigmoid"))
     """Activation between the hidden layers."""
@@ -352,7 +352,7 @@ class WandbConfig(Schema):
     """W&B entity (team or user); null: your default."""
     group: str | None = None
     """W&B group (a sweep's runs share one); null: the experiment name."""
-    tags: list[str] = opt(factory=list)
+    tags: list[str] = opt(factory=list, check=each(kind=str))
     """W&B tags."""
 
 
