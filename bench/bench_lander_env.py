@@ -19,6 +19,7 @@ of a few repeats (the machine is shared).
 
 from __future__ import annotations
 
+import argparse
 import os
 import time
 from collections.abc import Callable
@@ -445,6 +446,14 @@ def speed_tables(lander: dict, box2d: float, gymenv: tuple[float, float]) -> str
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0]
+        + " Writes its section of bench/results.md (about 10 minutes on 2 cores; run it alone).",
+    )
+    parser.add_argument(
+        "--no-write", action="store_true", help="print the section, leave results.md as it is"
+    )
+    args = parser.parse_args()
     torch.set_num_threads(1)
     load_start = os.getloadavg()[0]
     episode_steps = round(random_episode_length())
@@ -523,7 +532,8 @@ def main() -> None:
         ]
     )
     print(body)
-    write_section("lander_env", body, command=COMMAND)
+    if not args.no_write:
+        write_section("lander_env", body, command=COMMAND)
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ Run on a quiet machine: the figures are wall-clock ratios measured in the same r
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import sys
 import time
@@ -21,7 +22,17 @@ BENCHMARKS = [
 
 
 def main() -> None:
-    only = sys.argv[1:]
+    short = [name.split(".")[-1] for name in BENCHMARKS]
+    parser = argparse.ArgumentParser(
+        description="Every benchmark, one after the other, each rewriting its section of "
+        "bench/results.md (hours on 2 cores: run it on a quiet machine). Each benchmark takes "
+        "its own --help: python -m bench.NAME --help.",
+    )
+    parser.add_argument("only", nargs="*", metavar="NAME", help="only these: " + ", ".join(short))
+    only = parser.parse_args().only
+    unknown = sorted(set(only) - set(short))
+    if unknown:
+        parser.error(f"unknown benchmark {', '.join(unknown)}; allowed: {', '.join(short)}")
     for name in BENCHMARKS:
         if only and name.split(".")[-1] not in only:
             continue
