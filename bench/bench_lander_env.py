@@ -34,12 +34,12 @@ from torchrl.envs import GymEnv
 
 import rlpipe  # noqa: F401  (MUJOCO_GL, Gymnasium ids)
 from bench.common import markdown_table, write_section
-from rlpipe.components import IN_PROCESS_COLLECTOR_OPTIONS
 from rlpipe.envs import LanderEnv
 from rlpipe.envs.lander import physics as lander_physics
 from rlpipe.envs.lander import terrain
 from rlpipe.envs.lander.core import LanderBatch
 from rlpipe.envs.lander.heuristic import heuristic_action
+from rlpipe.scale.collectors import IN_PROCESS_COLLECTOR_OPTIONS
 
 COMMAND = ".venv/bin/python -m bench.bench_lander_env"
 BATCH_SIZES = (1, 16, 256)

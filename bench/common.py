@@ -79,7 +79,7 @@ def run_experiment(
 ) -> dict:
     """Train a preset through the real `rlpipe` command (W&B off); returns its summary.json,
     with ``best_success``: also the best greedy success rate of its evaluation curve (as
-    `rlpipe report` reads it, rlpipe.run_data.read_metrics) under "best/success_rate"."""
+    `rlpipe report` reads it, rlpipe.run.reading.read_metrics) under "best/success_rate"."""
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "run"
         command = [
@@ -95,7 +95,7 @@ def run_experiment(
         subprocess.run(command, check=True, capture_output=True)
         summary = json.loads((folder / "summary.json").read_text())
         if best_success:
-            from rlpipe.run_data import read_metrics
+            from rlpipe.run.reading import read_metrics
 
             columns, _ = read_metrics(folder)
             summary["best/success_rate"] = float(np.nanmax(columns["eval/success_rate"]))

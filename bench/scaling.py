@@ -62,8 +62,10 @@ def collection_rate(backend: str, workers: int, sync: bool, frames_per_batch: in
     import torch
     from tensordict.nn import TensorDictSequential
 
-    from rlpipe import components, distributed, loop, make
     from rlpipe.config import compose_run
+    from rlpipe.parts import exploration, nets
+    from rlpipe.run import worlds
+    from rlpipe.scale import collectors
 
     cfg = compose_run(
         [
@@ -77,11 +79,11 @@ def collection_rate(backend: str, workers: int, sync: bool, frames_per_batch: in
         ]
     ).cfg
     torch.set_num_threads(cfg.threads)
-    env = loop.with_episode_returns(make.make_env(cfg.env, seed=cfg.seed))
-    actor = components.q_actor(cfg.algo, env)
-    policy = TensorDictSequential(actor, components.exploration(cfg.algo, env))
-    collector = components.collector(cfg, env, policy, 0)
-    weights = distributed.WeightSync(cfg.collector, collector, policy)
+    env = worlds.with_episode_returns(worlds.make_env(cfg.env, seed=cfg.seed))
+    actor = nets.q_actor(cfg.algo, env)
+    policy = TensorDictSequential(actor, exploration.egreedy(cfg.algo, env))
+    collector = collectors.collector(cfg, env, policy, 0)
+    weights = collectors.WeightSync(cfg.collector, collector, policy)
     batches = iter(collector)
     try:
         for _ in range(WARMUP_BATCHES):
@@ -133,13 +135,14 @@ def weight_push_bytes() -> int:
     from tensordict import TensorDict
     from tensordict.nn import TensorDictSequential
 
-    from rlpipe import components, make
     from rlpipe.config import compose_run
+    from rlpipe.parts import exploration, nets
+    from rlpipe.run import worlds
 
     cfg = compose_run(["experiment=lander_dqn"]).cfg
-    env = make.make_env(cfg.env, num_envs=1)
-    actor = components.q_actor(cfg.algo, env)
-    policy = TensorDictSequential(actor, components.exploration(cfg.algo, env))
+    env = worlds.make_env(cfg.env, num_envs=1)
+    actor = nets.q_actor(cfg.algo, env)
+    policy = TensorDictSequential(actor, exploration.egreedy(cfg.algo, env))
     return int(
         sum(t.numel() * t.element_size() for t in TensorDict.from_module(policy).values(True, True))
     )

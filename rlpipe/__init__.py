@@ -11,7 +11,7 @@ if not _os.environ.get("DISPLAY"):
     _os.environ.setdefault("MUJOCO_GL", "osmesa")
 # A MUJOCO_GL that MuJoCo does not know makes `import mujoco` itself fail, physics and all; the
 # physics needs no renderer, so rlpipe imports MuJoCo with rendering off and says why where a
-# video is asked for (rlpipe.video.renderer_problem).
+# video is asked for (rlpipe.run.video.renderer_problem).
 _MUJOCO_GL_VALUES = {"", "enable", "enabled", "on", "true", "1", "glfw", "glx", "egl", "osmesa"}
 _MUJOCO_GL_VALUES |= {"disable", "disabled", "off", "false", "0"}
 if _os.environ.get("MUJOCO_GL", "").strip().lower() not in _MUJOCO_GL_VALUES:

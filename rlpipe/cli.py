@@ -70,13 +70,14 @@ def _overrides(args: list[str]) -> list[str]:
 
 
 def _train(args: list[str]) -> int:
-    from rlpipe import session
+    from rlpipe.algos.registry import train_run
     from rlpipe.config import compose_run
+    from rlpipe.run import session
 
     if args and args[0] in ("-m", "--multirun"):
-        from rlpipe.sweep import run_sweep
+        from rlpipe.scale.sweep import run_sweep
 
-        return run_sweep(_overrides(args[1:]))
+        return run_sweep(_overrides(args[1:]), train=train_run)
     overrides = _overrides(args)
     resume = [o.split("=", 1)[1] for o in overrides if o.split("=", 1)[0] == "resume"]
     if resume:
@@ -84,11 +85,11 @@ def _train(args: list[str]) -> int:
         composed = session.compose_resume(resume[-1], rest)
     else:
         composed = compose_run(overrides)
-    return session.train(composed)
+    return train_run(composed)
 
 
 def _eval(args: list[str]) -> int:
-    from rlpipe.evaluation_run import evaluate_run
+    from rlpipe.analysis.evaluation import evaluate_run
 
     if not args or "=" in args[0]:
         raise RlpipeError(
@@ -113,7 +114,7 @@ def _eval(args: list[str]) -> int:
 
 
 def _report(args: list[str]) -> int:
-    from rlpipe.report import DEFAULT_LANDINGS, write_report
+    from rlpipe.analysis.report import DEFAULT_LANDINGS, write_report
 
     folders = [a for a in args if "=" not in a]
     options = {"out": None, "episodes": DEFAULT_LANDINGS}
@@ -140,8 +141,9 @@ def _list() -> int:
 
     import gymnasium as gym
 
+    from rlpipe.algos.registry import ALGOS
     from rlpipe.config import options
-    from rlpipe.make import ALGOS, ENVS
+    from rlpipe.run.worlds import ENVS
 
     folder = resources.files("rlpipe.configs").joinpath("experiment")
     print("experiments (rlpipe train experiment=NAME):")

@@ -34,7 +34,7 @@ def rlpipe(*args: str, cwd: Path, timeout: float = 600, env: dict | None = None)
 def renderer() -> None:
     """For tests that need MuJoCo's off-screen renderer: skipped, with the reason, where none
     can start; under CI (CI=true) that is a failure, so CI always exercises video."""
-    from rlpipe.video import renderer_problem
+    from rlpipe.run.video import renderer_problem
 
     problem = renderer_problem()
     if problem is None:
@@ -81,16 +81,18 @@ def check_weights_reach_workers(overrides: list[str], max_stale_batches: int):
     import torch
     from tensordict.nn import TensorDictSequential
 
-    from rlpipe import components, distributed, loop, make
     from rlpipe.config import compose_run
+    from rlpipe.parts import exploration, nets
+    from rlpipe.run import worlds
+    from rlpipe.scale import collectors
 
     cfg = compose_run([*SCALED_RUN, *overrides]).cfg
-    env = loop.with_episode_returns(make.make_env(cfg.env, seed=cfg.seed))
-    actor = components.q_actor(cfg.algo, env)
-    explore = components.exploration(cfg.algo, env)  # epsilon 1: uniformly random actions
+    env = worlds.with_episode_returns(worlds.make_env(cfg.env, seed=cfg.seed))
+    actor = nets.q_actor(cfg.algo, env)
+    explore = exploration.egreedy(cfg.algo, env)  # epsilon 1: uniformly random actions
     policy = TensorDictSequential(actor, explore)
-    collector = components.collector(cfg, env, policy, 0)
-    weights = distributed.WeightSync(cfg.collector, collector, policy)
+    collector = collectors.collector(cfg, env, policy, 0)
+    weights = collectors.WeightSync(cfg.collector, collector, policy)
     batches = iter(collector)
     try:
         first = next(batches)

@@ -17,8 +17,8 @@ import pytest
 import torch
 
 from conftest import cli, rlpipe
-from rlpipe import checkpoint
 from rlpipe.envs import FiniteMDP, LanderEnv, MarsRover
+from rlpipe.run import checkpoint
 
 DQN = "experiment=mars_rover_dqn"
 BAD_CONFIG = [

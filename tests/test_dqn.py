@@ -12,9 +12,11 @@ from tensordict import TensorDict
 from torchrl.data.postprocs import MultiStep
 
 from conftest import cli
-from rlpipe import components, dqn, make
+from rlpipe.algos import dqn
 from rlpipe.config import compose_run
-from rlpipe.dqn_parts import EpisodeStacks
+from rlpipe.parts import losses, nets, replay
+from rlpipe.parts.episodes import EpisodeStacks
+from rlpipe.run import worlds
 
 
 def _trajectory(n_envs=2, steps=6, done_at=((1, 2),)):
@@ -36,7 +38,7 @@ def _trajectory(n_envs=2, steps=6, done_at=((1, 2),)):
 
 def test_n_step_windows_that_reach_a_terminal_state_do_not_bootstrap():
     batch = _trajectory()
-    ours = components.NStepReturns(gamma=0.5, n_steps=3)(batch.clone())
+    ours = replay.NStepReturns(gamma=0.5, n_steps=3)(batch.clone())
     # env 1 terminates at t = 2: the windows starting at t = 0, 1, 2 all end there
     assert ours["next", "terminated"][1].squeeze(-1).tolist() == [
         True,
@@ -67,18 +69,18 @@ def test_episode_stacks_hand_over_whole_episodes_across_batches():
 @pytest.fixture
 def parts():
     cfg = compose_run(["experiment=mars_rover_dqn", "algo.batch_size=16"]).cfg
-    env = make.make_env(cfg.env, seed=0)
-    actor = components.q_actor(cfg.algo, env)
-    loss = components.dqn_loss(cfg.algo, actor)
+    env = worlds.make_env(cfg.env, seed=0)
+    actor = nets.q_actor(cfg.algo, env)
+    loss = losses.dqn_loss(cfg.algo, actor)
     data = env.rollout(40, break_when_any_done=False).reshape(-1)
     return cfg, actor, loss, data
 
 
 def test_gradient_clipping_is_applied(parts):
     cfg, actor, loss, data = parts
-    optim = components.optimizer(cfg.algo, loss)
+    optim = losses.optimizer(cfg.algo, loss)
     params = list(loss.value_network_params.values(True, True))
-    out = dqn.update(data[:16], components.loss_value(loss), optim, params, max_grad_norm=1e-3)
+    out = dqn.update(data[:16], losses.loss_value(loss), optim, params, max_grad_norm=1e-3)
     clipped = torch.linalg.vector_norm(torch.stack([p.grad.norm() for p in params]))
     assert out["train/grad_norm"] > 1e-3  # the raw norm was larger ...
     assert clipped <= 1e-3 * (1 + 1e-4)  # ... and the step used the clipped gradient
@@ -86,7 +88,7 @@ def test_gradient_clipping_is_applied(parts):
 
 def test_soft_update_moves_the_target_by_tau(parts):
     cfg, actor, loss, data = parts
-    updater = components.target_updater(cfg.algo, loss)
+    updater = losses.target_updater(cfg.algo, loss)
     online = [p.detach().clone() for p in loss.value_network_params.values(True, True)]
     target_before = [
         p.detach().clone() for p in loss.target_value_network_params.values(True, True)
@@ -108,12 +110,12 @@ def test_prioritized_replay_follows_the_td_error(parts):
     algo = compose_run(
         ["experiment=mars_rover_dqn", "algo.prioritized=true", "algo.batch_size=16"]
     ).cfg.algo
-    replay = components.replay_buffer(algo, 1000)
-    replay.extend(data)
-    sample = replay.sample()
+    replay_buffer = replay.replay_buffer(algo, 1000)
+    replay_buffer.extend(data)
+    sample = replay_buffer.sample()
     loss(sample)  # writes td_error
-    replay.update_tensordict_priority(sample)
-    sampler = replay.sampler
+    replay_buffer.update_tensordict_priority(sample)
+    sampler = replay_buffer.sampler
     index = sample["index"]
     expected = (sample["td_error"].reshape(-1).abs() + sampler._eps) ** algo.alpha
     got = torch.tensor([sampler._sum_tree[int(i)] for i in index])

@@ -19,7 +19,7 @@ import torch
 import yaml
 
 from conftest import cli
-from rlpipe import checkpoint
+from rlpipe.run import checkpoint
 
 EXE = str(Path(sys.executable).with_name("rlpipe"))
 DQN = [
@@ -166,23 +166,24 @@ def _assert_restores_everything(folder: Path, path: Path) -> None:
     """What resume does with the checkpoint (dqn._restore into freshly built parts) gives back
     the networks, the target network (not a copy of the online one), the optimizer, epsilon,
     the replay memory and the counters."""
-    from rlpipe import components, dqn, make
-    from rlpipe.dqn_parts import Window
-    from rlpipe.session import compose_resume
+    from rlpipe.algos import dqn
+    from rlpipe.parts import exploration, losses, nets, replay
+    from rlpipe.parts.episodes import Window
+    from rlpipe.run import worlds
+    from rlpipe.run.session import compose_resume
 
     cfg = compose_resume(str(folder), []).cfg
     saved = checkpoint.load(path)["state"]
-    env = make.make_env(cfg.env)
-    actor = components.q_actor(cfg.algo, env)
-    explore = components.exploration(cfg.algo, env)
-    loss = components.dqn_loss(cfg.algo, actor)
-    optim = components.optimizer(cfg.algo, loss)
-    replay = components.replay_buffer(cfg.algo, cfg.collector.total_frames)
+    env = worlds.make_env(cfg.env)
+    actor = nets.q_actor(cfg.algo, env)
+    explore = exploration.egreedy(cfg.algo, env)
+    loss = losses.dqn_loss(cfg.algo, actor)
+    optim = losses.optimizer(cfg.algo, loss)
+    replay_buffer = replay.replay_buffer(cfg.algo, cfg.collector.total_frames)
     progress, window = {"frames": 0, "episodes": 0, "updates": 0, "debt": 0.0}, Window()
-    dqn._restore(saved, actor, loss, optim, explore, replay, progress, window)
-    again = dqn.state(
-        cfg, actor, loss, optim, explore, replay, progress, window, saved["progress"]["frames"]
-    )
+    dqn._restore(saved, actor, loss, optim, explore, replay_buffer, progress, window)
+    frames = saved["progress"]["frames"]
+    again = dqn.state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, frames)
     for key, value in saved["loss"].items():
         assert torch.equal(again["loss"][key], value), key
     online = [v for k, v in saved["loss"].items() if k.startswith("value_network")]
@@ -191,7 +192,7 @@ def _assert_restores_everything(folder: Path, path: Path) -> None:
     assert again["optimizer"]["state"][0]["step"] == saved["optimizer"]["state"][0]["step"] > 0
     assert again["epsilon"] == saved["epsilon"] < cfg.algo.epsilon_start
     assert again["progress"] == saved["progress"]
-    assert len(replay) == saved["replay"]["_storage"]["_len"] > 0
+    assert len(replay_buffer) == saved["replay"]["_storage"]["_len"] > 0
 
 
 def test_kill_during_a_checkpoint_write_keeps_the_previous_one(tmp_path):

@@ -10,7 +10,7 @@ from gymnasium.utils.env_checker import check_env
 from torchrl.envs.utils import check_env_specs
 
 from rlpipe.envs import FINITE_WORLDS, CartoonWalker, FiniteMDP, GridWorld, MarsRover
-from rlpipe.make import ENVS, FINITE_ENVS
+from rlpipe.run.worlds import ENVS, FINITE_ENVS
 
 WORLDS = {
     "MarsRover": MarsRover,

@@ -16,9 +16,11 @@ from torchrl.modules import ValueOperator
 from torchrl.objectives.value.functional import reward2go
 
 from conftest import cli
-from rlpipe import actor_critic, make, pg_parts, reinforce
+from rlpipe.algos import actor_critic, reinforce
 from rlpipe.config import compose_run
-from rlpipe.dqn_parts import Window
+from rlpipe.parts import losses, nets
+from rlpipe.parts.episodes import Window
+from rlpipe.run import worlds
 
 GAMMA = 0.5
 REWARDS = [1.0, 2.0, 3.0, 4.0, 5.0]
@@ -62,7 +64,7 @@ class Constant(nn.Module):
 
 def _walker(overrides=()):
     cfg = compose_run(["experiment=walker_reinforce", *overrides]).cfg
-    return cfg, make.make_env(cfg.env, num_envs=1, seed=0)
+    return cfg, worlds.make_env(cfg.env, num_envs=1, seed=0)
 
 
 def _estimate(loss, batch):
@@ -73,7 +75,7 @@ def _estimate(loss, batch):
 
 def test_reward_to_go_matches_the_hand_computed_one():
     cfg, env = _walker([f"algo.gamma={GAMMA}", "algo.normalize=false"])
-    loss = pg_parts.reinforce_loss(cfg.algo, pg_parts.policy_actor(cfg.algo, env), _zero())
+    loss = losses.reinforce_loss(cfg.algo, nets.policy_actor(cfg.algo, env), _zero())
     advantage, target = _estimate(loss, _episodes())
     # G_t = r_t + gamma G_{t+1} within each episode, by hand at gamma = 0.5
     by_hand = torch.tensor([1 + 0.5 * (2 + 0.5 * 3), 2 + 0.5 * 3, 3, 4 + 0.5 * 5, 5])
@@ -85,12 +87,12 @@ def test_reward_to_go_matches_the_hand_computed_one():
 
 
 def _zero():
-    return ValueOperator(pg_parts.ZeroValue(), in_keys=["observation"])
+    return ValueOperator(nets.ZeroValue(), in_keys=["observation"])
 
 
 def test_normalized_advantages_are_the_standardized_reward_to_go():
     cfg, env = _walker([f"algo.gamma={GAMMA}"])
-    loss = pg_parts.reinforce_loss(cfg.algo, pg_parts.policy_actor(cfg.algo, env), _zero())
+    loss = losses.reinforce_loss(cfg.algo, nets.policy_actor(cfg.algo, env), _zero())
     advantage, target = _estimate(loss, _episodes())
     assert advantage.mean().abs() < 1e-6 and advantage.std() == pytest.approx(1.0)
     torch.testing.assert_close(advantage, (target - target.mean()) / target.std())
@@ -100,7 +102,7 @@ def test_baseline_bootstraps_at_the_time_limit_but_not_at_a_terminal_state():
     cfg, env = _walker([f"algo.gamma={GAMMA}", "algo.normalize=false", "algo.baseline=true"])
     c = 10.0
     critic = ValueOperator(Constant(c), in_keys=["observation"])
-    loss = pg_parts.reinforce_loss(cfg.algo, pg_parts.policy_actor(cfg.algo, env), critic)
+    loss = losses.reinforce_loss(cfg.algo, nets.policy_actor(cfg.algo, env), critic)
     advantage, target = _estimate(loss, _episodes())
     g4 = 5 + GAMMA * c  # truncated: the episode would go on, V(s_5) stands in for the rest
     expected = torch.tensor([1 + GAMMA * (2 + GAMMA * 3), 2 + GAMMA * 3, 3, 4 + GAMMA * g4, g4])
@@ -110,10 +112,10 @@ def test_baseline_bootstraps_at_the_time_limit_but_not_at_a_terminal_state():
 
 def test_gae_advantages_stop_at_episode_ends():
     cfg = compose_run(["experiment=lander_ppo", f"algo.gamma={GAMMA}", "algo.gae_lambda=0.5"]).cfg
-    env = make.make_env(cfg.env, num_envs=1, seed=0)
+    env = worlds.make_env(cfg.env, num_envs=1, seed=0)
     c = 2.0
     critic = ValueOperator(Constant(c), in_keys=["observation"])
-    loss = pg_parts.actor_critic_loss(cfg.algo, pg_parts.policy_actor(cfg.algo, env), critic)
+    loss = losses.actor_critic_loss(cfg.algo, nets.policy_actor(cfg.algo, env), critic)
     advantage, _ = _estimate(loss, _episodes(obs_dim=8))
     lam = 0.5
     delta = [r + GAMMA * c * (not terminal) - c for r, terminal in zip(REWARDS, TERMINATED)]
@@ -150,8 +152,8 @@ def _probabilities(actor) -> torch.Tensor:
 
 def _step(overrides, batch):
     cfg, env = _walker(overrides)
-    actor = pg_parts.policy_actor(cfg.algo, env)
-    loss = pg_parts.reinforce_loss(cfg.algo, actor, pg_parts.zero_value(env))
+    actor = nets.policy_actor(cfg.algo, env)
+    loss = losses.reinforce_loss(cfg.algo, actor, nets.zero_value(env))
     params = list(loss.parameters())
     optim = torch.optim.SGD(params, lr=0.5)
     before = _probabilities(actor)
@@ -179,9 +181,9 @@ def test_the_entropy_bonus_raises_the_entropy():
 
 def test_ppo_takes_epochs_of_minibatches():
     cfg = compose_run(["experiment=lander_ppo", "algo.epochs=3", "algo.minibatch_size=32"]).cfg
-    env = make.make_env(cfg.env, num_envs=4, seed=0)
-    actor = pg_parts.policy_actor(cfg.algo, env)
-    loss = pg_parts.actor_critic_loss(cfg.algo, actor, pg_parts.value_network(cfg.algo, env))
+    env = worlds.make_env(cfg.env, num_envs=4, seed=0)
+    actor = nets.policy_actor(cfg.algo, env)
+    loss = losses.actor_critic_loss(cfg.algo, actor, nets.value_network(cfg.algo, env))
     params = list(loss.parameters())
     with torch.no_grad():
         batch = env.rollout(25, actor, break_when_any_done=False)  # [4, 25]: 100 frames
@@ -198,10 +200,10 @@ def test_ppo_takes_epochs_of_minibatches():
 
 def test_the_single_value_input_is_the_scaled_state_index():
     cfg, env = _walker(["env.observation=index"])
-    actor = pg_parts.policy_actor(cfg.algo, env)
+    actor = nets.policy_actor(cfg.algo, env)
     td = actor(env.reset())
     assert td["logits"].shape == (1, 4)
-    assert pg_parts.StateIndex(16)(torch.tensor([0, 15])).squeeze(-1).tolist() == [0.0, 1.0]
+    assert nets.StateIndex(16)(torch.tensor([0, 15])).squeeze(-1).tolist() == [0.0, 1.0]
 
 
 @pytest.mark.parametrize("experiment", ["cartpole_reinforce", "mars_rover_dqn"])

@@ -15,10 +15,11 @@ import pytest
 from matplotlib.image import imread
 
 from conftest import cli, rlpipe
+from rlpipe.analysis.groups import mean_band
+from rlpipe.analysis.plots_finite import greedy_path
 from rlpipe.envs import CartoonWalker
 from rlpipe.envs.cartoon_walker import transitions
-from rlpipe.plots_finite import greedy_path
-from rlpipe.run_data import load_run, mean_band
+from rlpipe.run.reading import load_run
 
 QUIET = ["logger.wandb.mode=disabled"]
 LANDER_TINY = [

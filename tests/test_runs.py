@@ -13,7 +13,7 @@ import pytest
 import yaml
 
 from conftest import cli, rlpipe
-from rlpipe import checkpoint
+from rlpipe.run import checkpoint
 
 
 def _rows(path: Path) -> list[dict]:
@@ -152,7 +152,7 @@ def test_final_evaluation_never_overwrites_the_one_logged_at_its_step(tmp_path):
     keeps both (eval/* and final/*), summary.json carries the final one, and the report's
     evaluation curve keeps the one made during training at that step."""
     from conftest import SCALED_RUN
-    from rlpipe.run_data import load_run
+    from rlpipe.run.reading import load_run
 
     folder = tmp_path / "run"
     assert cli("train", *SCALED_RUN, "collector.total_frames=512", f"run_dir={folder}") == 0

@@ -10,7 +10,8 @@ import json
 import pytest
 
 from conftest import SCALED_RUN, check_weights_reach_workers, cli
-from rlpipe import distributed
+from rlpipe.run import worlds
+from rlpipe.scale import collectors
 
 
 @pytest.mark.parametrize("sync", [True, False], ids=["sync", "async"])
@@ -20,15 +21,13 @@ def test_learner_weights_reach_local_workers_only_when_pushed(sync):
         max_stale_batches=0 if sync else 4,
     )
     if sync:  # each worker steps its own seed; worker 0 the worlds of a workers=1 run
-        from rlpipe import make
-
         n = cfg.env.num_envs
         assert first.shape == (2 * n, 16)  # [workers * envs, time]: 64 frames a batch
         start = first["observation"][:, 0]
         assert not start[:n].allclose(start[n:])
-        alone = make.make_env(cfg.env, seed=cfg.seed).reset()["observation"]
+        alone = worlds.make_env(cfg.env, seed=cfg.seed).reset()["observation"]
         assert start[:n].allclose(alone)
-    assert distributed.worker_seeds(3, 2) == [3, 3 + distributed.WORKER_SEED_STRIDE]
+    assert collectors.worker_seeds(3, 2) == [3, 3 + collectors.WORKER_SEED_STRIDE]
 
 
 def _rows(folder):
@@ -79,7 +78,7 @@ def test_collector_options_that_do_not_fit_are_refused(overrides, message, tmp_p
 
 
 def test_ray_backend_without_ray_is_one_line_before_any_folder(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(distributed, "ray_installed", lambda: False)
+    monkeypatch.setattr(collectors, "ray_installed", lambda: False)
     folder = tmp_path / "run"
     assert cli("train", "experiment=lander_dqn", "collector.backend=ray", f"run_dir={folder}") == 2
     assert cli("train", "-m", "experiment=lander_dqn", "seed=0,1", "sweep.backend=ray",
@@ -87,9 +86,9 @@ def test_ray_backend_without_ray_is_one_line_before_any_folder(tmp_path, capsys,
     lines = capsys.readouterr().err.strip().splitlines()
     assert lines == [
         "rlpipe: error: collector.backend='ray' needs Ray, which is not installed; allowed: "
-        f"local, or install the extra ({distributed.INSTALL_RAY})",
+        f"local, or install the extra ({collectors.INSTALL_RAY})",
         "rlpipe: error: sweep.backend='ray' needs Ray, which is not installed; allowed: "
-        f"local, or install the extra ({distributed.INSTALL_RAY})",
+        f"local, or install the extra ({collectors.INSTALL_RAY})",
     ]
     assert not folder.exists()
 

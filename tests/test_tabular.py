@@ -9,10 +9,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rlpipe import make, tabular
-from rlpipe import tabular_learning as tl
+from rlpipe import tabular
 from rlpipe.config import compose_run
 from rlpipe.envs import CartoonWalker, GridWorld, MarsRover
+from rlpipe.run import worlds
+from rlpipe.tabular import learners as tl
 
 LECTURE_Q_LEFT = [100, 50, 25, 12.5, 6.25, 40]
 LECTURE_Q_RIGHT = [100, 12.5, 6.25, 10, 20, 40]
@@ -144,9 +145,9 @@ LEARNING = {
 def test_learner_reaches_the_dp_answer(learner, world):
     overrides, tolerance = LEARNING[(learner, world)]
     cfg = compose_run([f"experiment={BASE[world]}", f"algo={learner}", *overrides]).cfg
-    mdp = make.finite_world(cfg.env)
+    mdp = worlds.finite_world(cfg.env)
     ref = tl.reference(cfg, mdp)
-    env = make.make_env(cfg.env, seed=cfg.seed)
+    env = worlds.make_env(cfg.env, seed=cfg.seed)
     agent = tl.make_learner(cfg.algo, mdp.n_states, mdp.n_actions, cfg.seed, ref.policy_table)
     for _ in agent.learn(env, cfg.collector.total_frames, 0, cfg.collector.total_frames, ref):
         pass

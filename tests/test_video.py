@@ -12,7 +12,7 @@ import torch
 
 from conftest import rlpipe
 from rlpipe.envs import LanderEnv
-from rlpipe.evaluate import recorded_episodes, run_episodes
+from rlpipe.run.evaluate import recorded_episodes, run_episodes
 
 TINY_LANDER = [
     "experiment=lander_dqn",

@@ -22,7 +22,7 @@ class FiniteEnvConfig(Schema):
     """A finite world (Mars rover, grid world, Cartoon Walker) as a batched TorchRL env."""
 
     name: str = opt(MISSING, one_of("mars_rover", "grid_world", "cartoon_walker"))
-    """Which world (registry key in rlpipe.make.ENVS)."""
+    """Which world (registry key in rlpipe.run.worlds.ENVS)."""
     num_envs: int = opt(1, ge(1))
     """Worlds stepped together in one batched env."""
     observation: str = opt("one_hot", one_of(*OBSERVATIONS))
@@ -40,7 +40,7 @@ class LanderEnvConfig(Schema):
     """The MuJoCo lunar lander (rlpipe.envs.LanderEnv)."""
 
     name: str = opt("lander", one_of("lander"))
-    """Registry key in rlpipe.make.ENVS."""
+    """Registry key in rlpipe.run.worlds.ENVS."""
     task: str = opt("land", one_of("land", "direct_landing", "stable_control"))
     """Which task: Gymnasium's landing, or the paper's direct landing / stable control."""
     num_envs: int = opt(16, ge(1))
@@ -58,7 +58,7 @@ class GymEnvConfig(Schema):
     """Any Gymnasium env through TorchRL's GymEnv (e.g. LunarLander-v3, CartPole-v1)."""
 
     name: str = opt("gym", one_of("gym"))
-    """Registry key in rlpipe.make.ENVS."""
+    """Registry key in rlpipe.run.worlds.ENVS."""
     id: str = MISSING
     """The Gymnasium id, e.g. LunarLander-v3."""
     num_envs: int = opt(1, ge(1))
@@ -78,7 +78,7 @@ class DPConfig(Schema):
         MISSING,
         one_of("value_iteration", "q_value_iteration", "policy_iteration", "policy_evaluation"),
     )
-    """Which solver (registry key in rlpipe.make.ALGOS)."""
+    """Which solver (registry key in rlpipe.algos.registry.ALGOS)."""
     gamma: float = opt(0.9, between(0.0, 1.0, low_open=True))
     """Discount factor."""
     tol: float = opt(1e-10, gt(0.0))
@@ -96,7 +96,7 @@ class TabularConfig(Schema):
     """Model-free tabular learners that act only through the env interface."""
 
     name: str = opt(MISSING, one_of("q_learning", "sarsa", "sarsa_lambda", "mc_control", "td0"))
-    """Which learner (registry key in rlpipe.make.ALGOS)."""
+    """Which learner (registry key in rlpipe.algos.registry.ALGOS)."""
     gamma: float = opt(0.9, between(0.0, 1.0, low_open=True))
     """Discount factor."""
     lr: float = opt(0.1, between(0.0, 1.0, low_open=True))
@@ -123,7 +123,7 @@ class DQNConfig(Schema):
     """Deep Q-learning from TorchRL parts."""
 
     name: str = opt("dqn", one_of("dqn"))
-    """Registry key in rlpipe.make.ALGOS."""
+    """Registry key in rlpipe.algos.registry.ALGOS."""
     hidden: list[int] = opt(factory=lambda: [256, 256], check=each(ge(1), nonempty=True))
     """Hidden layer widths of the Q-network MLP."""
     activation: str = opt("relu", one_of("relu", "tanh", "elu", "sigmoid"))
@@ -201,7 +201,7 @@ class ReinforceConfig(Schema):
     """REINFORCE, the lecture's policy gradient: a softmax policy trained on whole episodes."""
 
     name: str = opt("reinforce", one_of("reinforce"))
-    """Registry key in rlpipe.make.ALGOS."""
+    """Registry key in rlpipe.algos.registry.ALGOS."""
     hidden: list[int] = opt(factory=lambda: [16], check=each(ge(1), nonempty=True))
     """Hidden layer widths of the policy MLP (and of the baseline's; the lecture: "not too many
     hidden neurons")."""
@@ -231,7 +231,7 @@ class ActorCriticConfig(Schema):
     """Actor-critic with GAE: A2C (one step per batch) or PPO (clipped, epochs of mini-batches)."""
 
     name: str = opt("ppo", one_of("a2c", "ppo"))
-    """Which loss (registry key in rlpipe.make.ALGOS): TorchRL's A2CLoss or ClipPPOLoss."""
+    """Which loss (key in rlpipe.algos.registry.ALGOS): TorchRL's A2CLoss or ClipPPOLoss."""
     hidden: list[int] = opt(factory=lambda: [64, 64], check=each(ge(1), nonempty=True))
     """Hidden layer widths of the policy MLP and of the (separate) value MLP."""
     activation: str = opt("tanh", one_of("relu", "tanh", "elu", "sigmoid"))

@@ -1,0 +1,206 @@
+"""Deep Q-learning, composed from TorchRL parts (rlpipe.parts). One loop, top to bottom:
+
+    collect a batch -> extend the replay buffer -> gradient updates (each followed by a
+    target-network update) -> step epsilon -> evaluate the greedy policy every K frames ->
+    log -> checkpoint
+
+The gradient step is ``update()``. ``algo.train_on=episode_end`` swaps the replay buffer for the
+student paper's scheme (each finished episode trained on once, newest transition first).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+from tensordict.nn import TensorDictSequential
+
+from rlpipe.parts import exploration, losses, nets, replay
+from rlpipe.parts.episodes import EpisodeStacks, Window
+from rlpipe.run import bookkeeping, worlds
+from rlpipe.run.bookkeeping import NonFiniteError
+from rlpipe.run.session import Algorithm
+from rlpipe.scale import collectors
+from rlpipe.tabular import value_iteration
+
+
+def update(
+    batch, loss_fn, optim, params, max_grad_norm, skip_nonfinite: bool = False
+) -> dict[str, torch.Tensor]:
+    """One gradient step on a mini-batch (the loss writes the new TD errors into ``batch``).
+
+    A non-finite loss or gradient norm is never applied: the batch is skipped when
+    ``skip_nonfinite``, else NonFiniteError stops the run (its last checkpoint stays good)."""
+    value = loss_fn(batch)
+    optim.zero_grad(set_to_none=True)
+    value.backward()
+    norm = torch.nn.utils.clip_grad_norm_(params, max_grad_norm or float("inf"))
+    checked = {"loss/td": value, "train/grad_norm": norm}
+    if not skip_nonfinite:  # one check on either path
+        bookkeeping.refuse_nonfinite(
+            checked, "lower algo.lr, set algo.max_grad_norm, or algo.on_nonfinite=skip"
+        )
+    elif bookkeeping.first_nonfinite(checked) is not None:
+        optim.zero_grad(set_to_none=True)
+        return {"train/skipped_batches": torch.tensor(1.0)}
+    optim.step()
+    return {
+        "loss/td": value.detach(),
+        "train/grad_norm": norm.detach(),
+        "train/skipped_batches": torch.tensor(0.0),
+    }
+
+
+def train(session) -> dict:
+    cfg, algo = session.cfg, session.cfg.algo
+    env = worlds.with_episode_returns(worlds.make_env(cfg.env, seed=cfg.seed))
+    eval_env = worlds.evaluation_env(cfg)
+    actor = nets.q_actor(algo, env)
+    explore = exploration.egreedy(algo, env)
+    loss = losses.dqn_loss(algo, actor)
+    loss_fn = losses.loss_value(loss, compile=algo.compile)
+    target = losses.target_updater(algo, loss)
+    optim = losses.optimizer(algo, loss)
+    replay_buffer = replay.replay_buffer(algo, cfg.collector.total_frames)
+    stacks = EpisodeStacks() if algo.train_on == "episode_end" else None
+    params = list(loss.value_network_params.values(True, True))
+    progress = {"frames": session.start_frames, "episodes": 0, "updates": 0, "debt": 0.0}
+    window = Window()
+    if session.resume_state is not None:
+        with session.restoring():
+            saved = session.resume_state
+            _restore(saved, actor, loss, optim, explore, replay_buffer, progress, window)
+    policy = TensorDictSequential(actor, explore)
+    n_step = replay.NStepReturns(algo.gamma, algo.n_step) if algo.n_step > 1 else None
+    collector = collectors.collector(cfg, env, policy, progress["frames"], postproc=n_step)
+    weights = collectors.WeightSync(cfg.collector, collector, policy)
+    frames = progress["frames"]
+    books = bookkeeping.Bookkeeping(
+        session,
+        actor,
+        eval_env,
+        window,
+        progress,
+        lambda at: state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, at),
+    )
+
+    def step(sample) -> None:
+        with bookkeeping.at_frame(frames):
+            out = update(
+                sample,
+                loss_fn,
+                optim,
+                params,
+                algo.max_grad_norm,
+                skip_nonfinite=algo.on_nonfinite == "skip",
+            )
+        window.add(out)
+        if out["train/skipped_batches"] > 0:
+            return
+        if algo.prioritized:
+            replay_buffer.update_tensordict_priority(sample)
+        target.step()
+        progress["updates"] += 1
+
+    for batch in collector:
+        frames += batch.numel()
+        progress["episodes"] += window.add_episodes(batch)
+        learning = frames > cfg.collector.init_random_frames
+        if stacks is not None:
+            for episode in stacks.push(batch):
+                if learning:
+                    for start in range(episode.shape[0], 0, -algo.batch_size):
+                        step(episode[max(start - algo.batch_size, 0) : start])
+        else:
+            replay_buffer.extend(batch.reshape(-1))
+            if learning and len(replay_buffer) >= algo.batch_size:
+                progress["debt"] += algo.updates_per_batch
+                while progress["debt"] >= 1.0:
+                    progress["debt"] -= 1.0
+                    step(replay_buffer.sample())
+        _step_exploration(algo, explore, replay_buffer, batch.numel(), frames, cfg, progress)
+        _step_schedules(algo, optim, frames, cfg)
+        weights.after_batch()  # workers > 1 or Ray: the learner's weights every K batches
+        metrics = {"train/epsilon": explore.eps.item()}
+        if weights.every is not None:
+            metrics["train/weight_pushes"] = weights.pushes
+        if books.after_batch(frames, metrics):
+            break
+    collector.shutdown()
+    q_table = finite_q_table(cfg, actor) if cfg.env.name in worlds.FINITE_ENVS else {}
+    return books.finish(frames, q_table)
+
+
+def greedy_policy(cfg, state, env):
+    """The greedy Q-network of a checkpoint, for `rlpipe eval`."""
+    actor = nets.q_actor(cfg.algo, env)
+    actor.load_state_dict(state["actor"])
+    return actor
+
+
+def state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, frames) -> dict:
+    saved = {
+        "actor": actor.state_dict(),
+        "loss": loss.state_dict(),
+        "optimizer": optim.state_dict(),
+        "epsilon": explore.eps.item(),
+        "progress": {**progress, "frames": frames},
+        "recent_returns": list(window.recent),
+    }
+    if cfg.checkpoint.replay_buffer:
+        saved["replay"] = replay_buffer.state_dict()
+    return saved
+
+
+def _restore(saved, actor, loss, optim, explore, replay_buffer, progress, window) -> None:
+    actor.load_state_dict(saved["actor"])
+    loss.load_state_dict(saved["loss"])
+    optim.load_state_dict(saved["optimizer"])
+    explore.eps.fill_(saved["epsilon"])
+    progress.update(saved["progress"])
+    window.recent.extend(saved["recent_returns"])
+    if "replay" in saved:
+        replay_buffer.load_state_dict(saved["replay"])
+
+
+def _step_schedules(algo, optim, frames, cfg) -> None:
+    """Learning rate annealed linearly from lr to lr_end over the run (if lr_end is set)."""
+    if algo.lr_end is not None:
+        fraction = min(frames / cfg.collector.total_frames, 1.0)
+        for group in optim.param_groups:
+            group["lr"] = algo.lr + fraction * (algo.lr_end - algo.lr)
+
+
+def _step_exploration(algo, explore, replay_buffer, batch_frames, frames, cfg, progress) -> None:
+    if algo.epsilon_schedule == "linear":
+        explore.step(batch_frames)
+    else:  # the lecture lab's per-episode decay
+        eps = max(algo.epsilon_end, algo.epsilon_start * algo.epsilon_decay ** progress["episodes"])
+        explore.eps.fill_(eps)
+    if algo.prioritized:  # importance-sampling exponent annealed to 1 over the run
+        fraction = min(frames / cfg.collector.total_frames, 1.0)
+        replay_buffer.sampler.beta = algo.beta_start + fraction * (1.0 - algo.beta_start)
+
+
+def finite_q_table(cfg, actor) -> dict:
+    """Q(s, a) of every state of a finite world read off the network (one-hot inputs), and its
+    distance to the dynamic-programming table."""
+    mdp = worlds.finite_world(cfg.env)
+    n = mdp.n_states
+    obs = torch.eye(n) if cfg.env.observation == "one_hot" else torch.arange(n)
+    with torch.no_grad():
+        q = actor(TensorDict({"observation": obs}, [n]))["action_value"].double().numpy()
+    q_star = value_iteration(mdp, cfg.algo.gamma).Q
+    error = float(np.abs(q - q_star).max() / np.abs(q_star).max())
+    return {
+        "result/Q": q.tolist(),
+        "reference/Q": q_star.tolist(),
+        "eval/q_relative_error": error,
+        "eval/policy_optimal": float(
+            np.all(q_star[np.arange(n), q.argmax(1)] >= q_star.max(1) - 1e-9)
+        ),
+    }
+
+
+ALGORITHM = Algorithm(train=train, policy=greedy_policy, discrete_actions=True)
+__all__ = ["ALGORITHM", "NonFiniteError", "train", "update"]

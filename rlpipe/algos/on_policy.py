@@ -1,0 +1,75 @@
+"""What the two on-policy families (REINFORCE, A2C/PPO) share around their loops: the optimizer,
+the counters and statistics restored on resume, the collector, the bookkeeping, and the policy a
+checkpoint holds. The learning stays in each family's loop."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torchrl.envs import EnvBase
+from torchrl.modules import ProbabilisticActor
+
+from rlpipe.parts.episodes import Window
+from rlpipe.parts.nets import policy_actor
+from rlpipe.run.bookkeeping import Bookkeeping
+from rlpipe.scale.collectors import collector
+
+
+def checkpoint(actor, critic, optim, progress: dict, window, frames: int) -> dict:
+    """What a policy-gradient checkpoint holds (the resumed run continues from it)."""
+    return {
+        "actor": actor.state_dict(),
+        "critic": critic.state_dict(),
+        "optimizer": optim.state_dict(),
+        "progress": {**progress, "frames": frames},
+        "recent_returns": list(window.recent),
+    }
+
+
+def restore(saved: dict, actor, critic, optim, progress: dict, window) -> None:
+    actor.load_state_dict(saved["actor"])
+    critic.load_state_dict(saved["critic"])
+    optim.load_state_dict(saved["optimizer"])
+    progress.update(saved["progress"])
+    window.recent.extend(saved["recent_returns"])
+
+
+def greedy_policy(cfg, state: dict, env: EnvBase) -> ProbabilisticActor:
+    """The policy of a checkpoint, for `rlpipe eval`: its most likely action (categorical) or
+    its squashed mean (continuous), a ProbabilisticActor's default outside a collector."""
+    actor = policy_actor(cfg.algo, env)
+    actor.load_state_dict(state["actor"])
+    return actor
+
+
+@dataclass
+class OnPolicyRun:
+    """What a policy-gradient loop needs besides its networks and loss."""
+
+    params: list[torch.Tensor]
+    optim: torch.optim.Optimizer
+    progress: dict
+    """Counters: frames, episodes, updates (restored on resume)."""
+    window: Window
+    collector: object
+    books: Bookkeeping
+
+
+def start(session, env, eval_env, actor, critic, loss, reference=None) -> OnPolicyRun:
+    """Adam over the loss's parameters, the counters and statistics (restored from the
+    checkpoint on resume), the collector for the frames still to collect, the bookkeeping."""
+    params = list(loss.parameters())
+    optim = torch.optim.Adam(params, lr=session.cfg.algo.lr)
+    progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
+    window = Window()
+    if session.resume_state is not None:
+        with session.restoring():
+            restore(session.resume_state, actor, critic, optim, progress, window)
+    run_collector = collector(session.cfg, env, actor, progress["frames"])
+
+    def state(frames: int) -> dict:
+        return checkpoint(actor, critic, optim, progress, window, frames)
+
+    books = Bookkeeping(session, actor, eval_env, window, progress, state, reference)
+    return OnPolicyRun(params, optim, progress, window, run_collector, books)

@@ -1,0 +1,105 @@
+"""REINFORCE (Williams 1992), the lecture's policy gradient, from TorchRL parts. One loop:
+
+    collect frames with the sampling policy -> hand over the episodes that ended
+    (parts.episodes.EpisodeStacks) -> once ``episodes_per_update`` whole episodes are in, one
+    gradient step on -mean_t A_t log pi(a_t | s_t) -> evaluate the greedy policy every K
+    frames -> log -> checkpoint
+
+A_t is the discounted reward-to-go G_t minus a baseline (0, or a learned V(s_t)), standardized
+over the update's episodes (parts.losses.reinforce_loss: TorchRL's ReinforceLoss with GAE at
+lambda = 1). The gradient step is ``update()``. An episode still running when an update happens
+keeps its earlier steps (taken by the previous policy): the collector's batches are short so
+that little of an episode is that stale.
+
+On a finite world the run also measures policy iteration's policy on the same evaluation
+episodes (``reference/policy_iteration_return``); ``eval.goal_fraction`` makes the goal a
+fraction of it.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from rlpipe.parts import losses, nets
+from rlpipe.parts.episodes import RECENT_EPISODES, EpisodeStacks
+from rlpipe.run import bookkeeping, worlds
+from rlpipe.run.evaluate import run_episodes
+from rlpipe.run.session import Algorithm
+from rlpipe.tabular import policy_iteration
+from rlpipe.tabular.runs import TablePolicy
+
+from . import on_policy
+
+REFERENCE_KEY = "reference/policy_iteration_return"
+
+
+def update(episodes, loss, optim, params, algo) -> dict[str, torch.Tensor]:
+    """One gradient step on whole episodes (concatenated in time, ends marked by done)."""
+    out = loss(episodes)  # writes advantage (standardized G_t - b) and value_target (G_t)
+    entropy = loss.actor_network.get_dist(episodes).entropy().mean()
+    total = out["loss_actor"] - algo.entropy_coeff * entropy
+    if algo.baseline:
+        total = total + algo.critic_coeff * out["loss_value"]
+    optim.zero_grad(set_to_none=True)
+    total.backward()
+    norm = torch.nn.utils.clip_grad_norm_(params, algo.max_grad_norm or float("inf"))
+    bookkeeping.refuse_nonfinite(
+        {"loss/policy": total, "train/grad_norm": norm}, "lower algo.lr or set algo.max_grad_norm"
+    )
+    optim.step()
+    metrics = {
+        "loss/policy": out["loss_actor"].detach(),
+        "train/entropy": entropy.detach(),
+        "train/grad_norm": norm.detach(),
+        "train/reward_to_go": episodes["value_target"].mean(),
+    }
+    if algo.baseline:
+        metrics["loss/value"] = out["loss_value"].detach()
+    return metrics
+
+
+def train(session) -> dict:
+    cfg, algo = session.cfg, session.cfg.algo
+    env = worlds.with_episode_returns(worlds.make_env(cfg.env, seed=cfg.seed))
+    eval_env = worlds.evaluation_env(cfg)
+    reference = _reference(session)
+    actor = nets.policy_actor(algo, env)
+    critic = nets.value_network(algo, env) if algo.baseline else nets.zero_value(env)
+    loss = losses.reinforce_loss(algo, actor, critic)
+    run = on_policy.start(session, env, eval_env, actor, critic, loss, reference)
+    progress, window, frames = run.progress, run.window, run.progress["frames"]
+    stacks, finished = EpisodeStacks(), []
+    for batch in run.collector:
+        frames += batch.numel()
+        progress["episodes"] += window.add_episodes(batch)
+        finished += stacks.push(batch)
+        if len(finished) >= algo.episodes_per_update:
+            with bookkeeping.at_frame(frames):
+                window.add(update(torch.cat(finished), loss, run.optim, run.params, algo))
+            progress["updates"] += 1
+            finished = []
+        if run.books.after_batch(frames):
+            break
+    run.collector.shutdown()
+    recent = list(window.recent)
+    full = len(recent) == RECENT_EPISODES
+    return run.books.finish(
+        frames, {"train/return_last_100": sum(recent) / len(recent)} if full else {}
+    )
+
+
+def _reference(session) -> dict[str, float]:
+    """Policy iteration's policy (at the learner's gamma) played on the evaluation episodes;
+    with eval.goal_fraction, the goal becomes that fraction of its mean return."""
+    cfg = session.cfg
+    if cfg.env.name not in worlds.FINITE_ENVS:
+        return {}  # algos.registry.check_compatible refuses eval.goal_fraction here
+    policy = policy_iteration(worlds.finite_world(cfg.env), cfg.algo.gamma).policy
+    returns = run_episodes(worlds.evaluation_env(cfg), TablePolicy(policy), cfg.eval.episodes)
+    value = returns.summary()["eval/mean_return"]
+    if cfg.eval.goal_fraction is not None:
+        session.goal_return = cfg.eval.goal_fraction * value
+    return {REFERENCE_KEY: value}
+
+
+ALGORITHM = Algorithm(train=train, policy=on_policy.greedy_policy, relative_goal=True)

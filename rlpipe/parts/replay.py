@@ -1,0 +1,60 @@
+"""Replay: uniform or prioritized buffers of the most recent transitions (TorchRL's
+``TensorDictReplayBuffer`` / ``TensorDictPrioritizedReplayBuffer``, on the NumPy segment trees of
+segment_tree.py where TorchRL's C++ ones do not load), and n-step returns."""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torchrl.data import (
+    LazyTensorStorage,
+    TensorDictPrioritizedReplayBuffer,
+    TensorDictReplayBuffer,
+)
+from torchrl.data.postprocs import MultiStep
+
+from . import segment_tree
+
+
+def replay_buffer(algo, total_frames: int) -> TensorDictReplayBuffer:
+    """Uniform or prioritized replay of the most recent ``buffer_size`` transitions."""
+    storage = LazyTensorStorage(max_size=algo.buffer_size)
+    kwargs = {"storage": storage, "batch_size": algo.batch_size}
+    if algo.prioritized:
+        if segment_tree.TORCHRL_TREES:
+            return TensorDictPrioritizedReplayBuffer(
+                alpha=algo.alpha, beta=algo.beta_start, priority_key="td_error", **kwargs
+            )
+        sampler = segment_tree.NumpyPrioritizedSampler(
+            max_capacity=algo.buffer_size, alpha=algo.alpha, beta=algo.beta_start
+        )
+        return TensorDictReplayBuffer(sampler=sampler, priority_key="td_error", **kwargs)
+    return TensorDictReplayBuffer(**kwargs)
+
+
+class NStepReturns(nn.Module):
+    """n-step returns of a collected batch: TorchRL's ``MultiStep`` postproc, plus the done
+    flags of each window's last step.
+
+    ``MultiStep`` sums the discounted rewards and moves ``("next", "observation")`` n steps on,
+    but leaves ``("next", "terminated")`` at step t's own value, so a window that runs into a
+    terminal state would bootstrap from the value of the terminal observation
+    (tests/test_dqn.py shows it). Windows are cut at episode ends and at the batch's end
+    (``steps_to_next_obs`` then is < n and the value estimator discounts by gamma^steps).
+    """
+
+    def __init__(self, gamma: float, n_steps: int):
+        super().__init__()
+        self.multi_step = MultiStep(gamma=gamma, n_steps=n_steps)
+
+    def forward(self, batch):
+        out = self.multi_step(batch)
+        steps = out["steps_to_next_obs"].reshape(batch.shape)
+        time = batch.ndim - 1
+        shape = [1] * time + [batch.shape[-1]]
+        last = torch.arange(batch.shape[-1]).reshape(shape) + steps - 1
+        for key in ("done", "terminated", "truncated"):
+            flag = batch["next", key]
+            index = last.reshape(*last.shape, *([1] * (flag.ndim - batch.ndim)))
+            out["next", key] = flag.gather(time, index.expand_as(flag))
+        return out

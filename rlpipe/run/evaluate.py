@@ -1,0 +1,171 @@
+"""Greedy evaluation: whole episodes on a batched env, their statistics, and videos.
+
+Each env of the batch plays exactly one episode per round: a finished env is reset and its
+further steps are ignored until the round ends, so short episodes are not over-represented in the
+statistics (and vector envs that refuse to step a finished episode are never asked to).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from tensordict import TensorDictBase
+from torchrl.envs import EnvBase
+
+from rlpipe.envs import LanderEnv
+
+from . import stats, video
+
+RENDERING_ENVS = (LanderEnv,)
+"""Batched envs whose ``render(index)`` draws one member (and ``render_fps`` says its rate)."""
+SAFETY_STEPS = 100_000
+"""Upper bound on steps of one round, for an env without a time limit."""
+
+
+@dataclass
+class EpisodeStats:
+    returns: np.ndarray
+    lengths: np.ndarray
+    successes: np.ndarray | None
+    frames: list[list[np.ndarray]] = field(default_factory=list)
+    """Rendered frames of the first episodes, one list per recorded episode."""
+    render_error: str | None = None
+    """Why rendering stopped, if it failed mid-way (the episodes went on, unrecorded)."""
+
+    def summary(self, prefix: str = "eval") -> dict[str, float]:
+        """Flat figures: mean return with its bootstrap 95% interval (``_low``, ``_high``), and
+        the success rate with its Wilson 95% interval where the task defines success."""
+        low, high = stats.mean_interval(self.returns)
+        out = {
+            f"{prefix}/mean_return": float(self.returns.mean()),
+            f"{prefix}/mean_return_low": low,
+            f"{prefix}/mean_return_high": high,
+            f"{prefix}/std_return": float(self.returns.std()),
+            f"{prefix}/episodes": int(len(self.returns)),
+            f"{prefix}/mean_length": float(self.lengths.mean()),
+        }
+        if self.successes is not None:
+            wins, n = int(self.successes.sum()), len(self.successes)
+            out[f"{prefix}/success_rate"] = wins / n
+            out[f"{prefix}/success_rate_low"], out[f"{prefix}/success_rate_high"] = (
+                stats.wilson_interval(wins, n)
+            )
+        return out
+
+
+Policy = Callable[[TensorDictBase], TensorDictBase]
+
+
+@dataclass
+class Recorded:
+    """An evaluation with videos: its statistics, the mp4 files written, and why there are
+    fewer videos than asked for (None if there are not)."""
+
+    stats: EpisodeStats
+    videos: list[Path]
+    skipped: str | None
+
+
+def recorded_episodes(
+    env: EnvBase, policy: Policy, episodes: int, videos: int, folder: Path, stem: str
+) -> Recorded:
+    """``run_episodes`` with mp4 videos of the first ``videos`` episodes in ``folder`` where
+    the env renders (the lander). A renderer that cannot start or fails costs only the videos:
+    one warning line (video.py), and ``skipped`` names the cause."""
+    render = env.render if isinstance(env, RENDERING_ENVS) and videos else None
+    problem = video.renderer_problem() if render else None
+    if problem:
+        video.warn_skipped(problem)
+        render = None
+    stats = run_episodes(env, policy, episodes, record=videos if render else 0, render=render)
+    if stats.render_error:
+        problem = f"rendering failed mid-evaluation ({stats.render_error})"
+        video.warn_skipped(problem)
+    written = video.save_videos(stats.frames, folder, stem, env.render_fps) if render else []
+    if stats.frames and len(written) < len(stats.frames):
+        problem = problem or "some videos could not be written (see the warnings)"
+    return Recorded(stats, written, problem)
+
+
+@torch.no_grad()
+def run_episodes(
+    env: EnvBase,
+    policy: Policy,
+    episodes: int,
+    record: int = 0,
+    render: Callable[[int], np.ndarray] | None = None,
+) -> EpisodeStats:
+    """Play ``episodes`` whole episodes with ``policy``; render the first ``record`` of them.
+
+    Rendering is an extra: if it fails, the recording stops (its frames are dropped, the error
+    kept in ``render_error``) and the episodes go on."""
+    n = env.batch_size[0] if env.batch_size else 1
+    returns, lengths, successes, videos = [], [], [], []
+    guarded = _Guarded(render) if render else None
+    while len(returns) < episodes:
+        take = min(n, episodes - len(returns))
+        keep = min(max(record - len(videos), 0), take) if guarded and not guarded.error else 0
+        ret, length, success, frames = _one_round(env, policy, n, keep, guarded)
+        returns += ret[:take].tolist()
+        lengths += length[:take].tolist()
+        successes += success[:take].tolist() if success is not None else []
+        videos += frames if not (guarded and guarded.error) else []
+    has_success = len(successes) == len(returns)
+    return EpisodeStats(
+        np.array(returns),
+        np.array(lengths),
+        np.array(successes, dtype=bool) if has_success else None,
+        videos if not (guarded and guarded.error) else [],
+        guarded.error if guarded else None,
+    )
+
+
+class _Guarded:
+    """A render function whose first failure is kept and turns every later call into None."""
+
+    def __init__(self, render: Callable[[int], np.ndarray]):
+        self.render, self.error = render, None
+
+    def __call__(self, index: int) -> np.ndarray | None:
+        if self.error is not None:
+            return None
+        try:
+            return self.render(index)
+        except Exception as err:  # noqa: BLE001 - any renderer failure: no video, same episodes
+            first = str(err).strip().splitlines()
+            self.error = f"{type(err).__name__}: {first[0]}" if first else type(err).__name__
+            return None
+
+
+def _one_round(env, policy, n, keep, render):
+    td = env.reset()
+    ret = torch.zeros(n, dtype=torch.float64)
+    length = torch.zeros(n, dtype=torch.int64)
+    active = torch.ones(n, dtype=torch.bool)
+    success = None
+    frames = [[render(i)] for i in range(keep)]
+    for _ in range(SAFETY_STEPS):
+        if keep and render.error:  # the renderer failed: the round goes on unrecorded
+            keep, frames = 0, []
+        td, td_next = env.step_and_maybe_reset(policy(td))
+        nxt = td["next"]
+        reward = nxt["reward"].reshape(n).double()
+        done = nxt["done"].reshape(n)
+        ret += torch.where(active, reward, 0.0)
+        length += active.long()
+        if "success" in nxt:
+            if success is None:
+                success = torch.zeros(n, dtype=torch.bool)
+            success |= nxt["success"].reshape(n) & active & done
+        for i in range(keep):
+            if active[i] and not done[i]:  # a finished lander has already been reset
+                frames[i].append(render(i))
+        active &= ~done
+        if not active.any():
+            break
+        td = td_next
+    return ret.numpy(), length.numpy(), None if success is None else success.numpy(), frames

@@ -1,0 +1,135 @@
+"""The run folder: the contract that `rlpipe eval`, `rlpipe report` and users rely on.
+
+<run_dir>/config.yaml     resolved config
+<run_dir>/run.json        how it was made: experiment, group choices, overrides, W&B run id
+<run_dir>/metrics.csv     one row per logging step: `step` plus metric names
+<run_dir>/summary.json    final figures, flat keys (eval/mean_return, time/total_s, ...)
+<run_dir>/checkpoints/    step_<frames>.pt, written atomically
+<run_dir>/videos/         evaluation episodes as mp4, where the env renders
+<run_dir>/wandb/          the W&B run files (offline by default)
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as dt
+import json
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from rlpipe import __version__
+from rlpipe.config import Composed, RlpipeError
+
+from .fileio import write_json, write_text
+
+RUNS_ROOT = Path("runs")
+
+
+class RunFolder:
+    """Paths of one run folder and atomic writers for its files."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+
+    config = property(lambda self: self.path / "config.yaml")
+    meta_path = property(lambda self: self.path / "run.json")
+    metrics = property(lambda self: self.path / "metrics.csv")
+    summary_path = property(lambda self: self.path / "summary.json")
+    checkpoints = property(lambda self: self.path / "checkpoints")
+    videos = property(lambda self: self.path / "videos")
+
+    @classmethod
+    def create(cls, composed: Composed) -> RunFolder:
+        """Make a new run folder for a checked config; refuse one that already holds a run."""
+        if composed.cfg.run_dir:
+            path = Path(composed.cfg.run_dir)
+        else:
+            stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+            path = _unique(RUNS_ROOT / f"{composed.experiment}-{stamp}")
+        if path.exists() and any(path.iterdir()):
+            raise RlpipeError(
+                f"run_dir={str(path)!r} already holds files; allowed: a new or empty folder "
+                f"(or resume={str(path)!r} to continue it)"
+            )
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise RlpipeError(f"run_dir={str(path)!r} cannot be created: {err.strerror}") from None
+        run = cls(path)
+        write_text(run.config, composed_yaml(composed))
+        write_json(
+            run.meta_path,
+            {
+                "experiment": composed.experiment,
+                "choices": composed.choices,
+                "overrides": composed.overrides,
+                "created": dt.datetime.now().isoformat(timespec="seconds"),
+                "rlpipe_version": __version__,
+            },
+        )
+        return run
+
+    @classmethod
+    def open(cls, path: str | Path) -> RunFolder:
+        """An existing run folder; a clear error if it is missing or is not one."""
+        run = cls(path)
+        if not run.path.is_dir():
+            raise RlpipeError(
+                f"run folder {str(path)!r} does not exist; allowed: a folder "
+                "written by `rlpipe train`"
+            )
+        for needed in (run.config, run.meta_path):
+            if not needed.is_file():
+                raise RlpipeError(
+                    f"run folder {str(path)!r} has no {needed.name}; allowed: a "
+                    "folder written by `rlpipe train`"
+                )
+        try:
+            run.meta()
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            raise RlpipeError(f"run folder {str(path)!r}: run.json is corrupt") from None
+        return run
+
+    def meta(self) -> dict[str, Any]:
+        return json.loads(self.meta_path.read_text())
+
+    def update_meta(self, **fields: Any) -> None:
+        write_json(self.meta_path, {**self.meta(), **fields})
+
+    def write_summary(self, summary: dict[str, Any]) -> None:
+        write_json(self.summary_path, summary)
+
+    def read_summary(self) -> dict[str, Any]:
+        return json.loads(self.summary_path.read_text()) if self.summary_path.exists() else {}
+
+    @contextlib.contextmanager
+    def discard_on_error(self, unless_started: bool = False) -> Iterator[None]:
+        """Remove the folder if the block fails: bad input leaves nothing behind. With
+        ``unless_started``, a run that has already logged metrics or saved a checkpoint is
+        kept (it can be resumed)."""
+        try:
+            yield
+        except BaseException:
+            started = self.metrics.exists() or (
+                self.checkpoints.is_dir() and any(self.checkpoints.iterdir())
+            )
+            if not (unless_started and started):
+                shutil.rmtree(self.path, ignore_errors=True)
+            raise
+
+
+def composed_yaml(composed: Composed) -> str:
+    from omegaconf import OmegaConf
+
+    header = f"# rlpipe {__version__}, experiment {composed.experiment}\n"
+    return header + OmegaConf.to_yaml(composed.resolved)
+
+
+def _unique(path: Path) -> Path:
+    candidate, n = path, 1
+    while candidate.exists():
+        n += 1
+        candidate = path.with_name(f"{path.name}-{n}")
+    return candidate

@@ -1,0 +1,227 @@
+"""A training run's lifecycle, shared by every algorithm family.
+
+``train(composed)`` creates (or reopens) the run folder, builds the ``Session`` a training loop
+talks to, calls the algorithm's ``train(session)`` and writes summary.json. The loop itself
+stays in the algorithm's module (collect, update, evaluate, log, checkpoint), readable top to
+bottom; the session only does the bookkeeping every loop needs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import torch
+
+from rlpipe.config import Composed, RlpipeError, compose_run
+
+from . import checkpoint
+from .bookkeeping import NonFiniteError
+from .closing import closing_lines
+from .folder import RunFolder
+from .seeding import seed_everything
+from .tracking import Tracker
+
+EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """A training loop, the policy its checkpoint holds, and the envs it runs on."""
+
+    train: Callable[..., dict]
+    policy: Callable[..., Any]
+    envs: tuple[str, ...] | None = None
+    """env.name values it accepts; None: any env."""
+    relative_goal: bool = False
+    """Measures policy iteration on finite worlds, so eval.goal_fraction can set its goal."""
+    discrete_actions: bool = False
+    """Needs discrete actions (a Q-value per action)."""
+
+
+class Session:
+    """Config, run folder, tracker, checkpoints, timing and stop requests of one run."""
+
+    def __init__(self, composed: Composed, run: RunFolder, resume: dict[str, Any] | None = None):
+        self.composed, self.cfg, self.run = composed, composed.cfg, run
+        self.experiment = composed.experiment
+        self.resume_state: dict[str, Any] | None = resume["state"] if resume else None
+        self.start_frames = resume["frames"] if resume else 0
+        self.resume_path = resume.get("path") if resume else None
+        self._time_offset = resume["time_s"] if resume else 0.0
+        self._t0 = time.perf_counter()
+        self.signal: int | None = None
+        self.goal: dict[str, float] = dict(resume["state"].get("goal", {})) if resume else {}
+        self.eval_seconds: float = resume["state"].get("eval_seconds", 0.0) if resume else 0.0
+        self.goal_return: float | None = self.cfg.eval.goal_return
+        """The goal's mean return; an algorithm may set it from a reference it measures
+        (eval.goal_fraction)."""
+        self.tracker = Tracker(
+            run,
+            self.cfg.logger,
+            self.experiment,
+            config=_container(composed),
+            total_frames=self.cfg.collector.total_frames,
+            start_frames=self.start_frames,
+            resume_step=self.start_frames if resume else None,
+        )
+        torch.set_num_threads(self.cfg.threads)
+        seed_everything(self.cfg.seed)
+        if resume:
+            checkpoint.set_rng_state(resume["rng"])
+
+    # ------------------------------------------------------------ time and stopping
+    def elapsed(self) -> float:
+        """Training seconds, including those before a resume."""
+        return self._time_offset + time.perf_counter() - self._t0
+
+    def stop_requested(self) -> bool:
+        """True after SIGINT or SIGTERM: the loop saves a final checkpoint and returns."""
+        return self.signal is not None
+
+    def _on_signal(self, signum, frame) -> None:
+        if self.signal is not None:  # a second Ctrl-C: stop at once
+            raise KeyboardInterrupt
+        self.signal = signum
+
+    def restoring(self):
+        """Around loading ``resume_state`` into the networks: a checkpoint that does not fit
+        them (another env, other sizes) ends with one clear line."""
+        return checkpoint.restoring(self.resume_path)
+
+    @contextlib.contextmanager
+    def evaluating(self):
+        """Time spent inside is evaluation: goal/train_seconds leaves it out."""
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.eval_seconds += time.perf_counter() - t0
+
+    # ------------------------------------------------------------ reporting
+    def log(self, metrics: dict[str, float], frames: int) -> bool:
+        """Record metrics at ``frames``; True if they meet a training-return goal."""
+        self.tracker.log(metrics, frames)
+        self.tracker.progress(frames)
+        if self.cfg.eval.goal_on == "train_last_100":
+            return self._check_goal(metrics, frames, "train/return_last_100")
+        return False
+
+    def record_eval(self, summary: dict[str, float], frames: int, final: bool = False) -> bool:
+        """Log an evaluation; True if it meets the evaluation goal. ``final``: the run's final
+        evaluation, logged as final/* so that it never overwrites an evaluation logged at the
+        same step (the one that met the goal, say); it counts for the goal all the same."""
+        logged = {("final/" + k.removeprefix("eval/") if final and k.startswith("eval/") else k): v
+                  for k, v in summary.items()}  # fmt: skip
+        self.log({**logged, "time/elapsed_s": self.elapsed()}, frames)
+        if self.cfg.eval.goal_on == "eval":
+            return self._check_goal(summary, frames, "eval/mean_return")
+        return False
+
+    def _check_goal(self, metrics: dict[str, float], frames: int, key: str) -> bool:
+        ev = self.cfg.eval
+        goal_return = self.goal_return
+        if (goal_return is None and ev.goal_success_rate is None) or key not in metrics:
+            return False
+        met = goal_return is None or metrics[key] >= goal_return
+        if ev.goal_success_rate is not None:
+            rate = metrics.get(key.split("/")[0] + "/success_rate")
+            met = met and rate is not None and rate >= ev.goal_success_rate
+        if met and "goal/frames" not in self.goal:
+            self.goal = {
+                "goal/frames": frames,
+                "goal/seconds": self.elapsed(),
+                "goal/train_seconds": self.elapsed() - self.eval_seconds,
+            }
+            if "train/episodes" in metrics:
+                self.goal["goal/episodes"] = metrics["train/episodes"]
+        return met
+
+    def save(self, frames: int, state: dict[str, Any]) -> None:
+        """Checkpoint the algorithm's state at ``frames`` (metrics so far are flushed first)."""
+        self.tracker.flush()
+        state = {**state, "goal": self.goal, "eval_seconds": self.eval_seconds}
+        checkpoint.save(
+            self.run.checkpoints,
+            self.experiment,
+            frames,
+            self.elapsed(),
+            state,
+            keep=self.cfg.checkpoint.keep,
+        )
+
+
+def train(composed: Composed, algorithm: Algorithm) -> int:
+    """Run an experiment with ``algorithm`` to the end (rlpipe.algos.registry.train_run picks
+    and checks it); returns the process exit code."""
+    resume_dir = composed.cfg.resume
+    if resume_dir:
+        run = RunFolder.open(resume_dir)
+        checkpoint.remove_partial_writes(run.checkpoints)  # left by a kill during a save
+        latest = checkpoint.latest(run.checkpoints)
+        payload = checkpoint.load(latest, composed.experiment) if latest else None
+        if payload is not None:
+            payload["path"] = latest
+    else:
+        run, payload = RunFolder.create(composed), None
+    with run.discard_on_error() if not resume_dir else contextlib.nullcontext():
+        session = Session(composed, run, payload)
+    handlers = {s: signal.signal(s, session._on_signal) for s in EXIT_CODES}
+    try:
+        # A run that fails before it has logged or saved anything leaves no folder behind.
+        with (
+            run.discard_on_error(unless_started=True)
+            if not resume_dir
+            else (contextlib.nullcontext())
+        ):
+            try:
+                result = algorithm.train(session)
+            except NonFiniteError as err:
+                session.tracker.flush()  # the metrics up to the failure stay in metrics.csv
+                kept = checkpoint.latest(run.checkpoints)
+                raise NonFiniteError(
+                    f"{err}; the run stopped, its last good checkpoint: {kept or 'none yet'}"
+                ) from None
+    finally:
+        for s, h in handlers.items():
+            signal.signal(s, h)
+    summary = {**result, **session.goal, "time/total_s": session.elapsed()}
+    if session.signal is not None:
+        summary["run/interrupted_by"] = signal.Signals(session.signal).name
+    run.write_summary(summary)
+    session.tracker.close(summary)
+    print("\n".join(closing_lines(composed, summary, str(run.path))), flush=True)
+    return EXIT_CODES.get(session.signal, 0)
+
+
+def compose_resume(run_dir: str, overrides: list[str]) -> Composed:
+    """The config of an existing run, with further overrides (e.g. more total frames)."""
+    run = RunFolder.open(run_dir)
+    meta = run.meta()
+    kept = [
+        o for o in meta["overrides"] if o.split("=")[0].lstrip("+") not in ("run_dir", "resume")
+    ]
+    composed = compose_run(
+        [
+            f"experiment={meta['experiment']}",
+            *kept,
+            *overrides,
+            f"run_dir={run_dir}",
+            f"resume={run_dir}",
+        ]
+    )
+    composed.overrides = kept + list(overrides)
+    return composed
+
+
+def _container(composed: Composed) -> dict[str, Any]:
+    from omegaconf import OmegaConf
+
+    return OmegaConf.to_container(composed.resolved, resolve=True)
+
+
+__all__ = ["EXIT_CODES", "Algorithm", "RlpipeError", "Session", "compose_resume", "train"]

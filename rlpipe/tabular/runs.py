@@ -1,0 +1,189 @@
+"""Runs of the finite worlds: dynamic programming and tabular learners as rlpipe experiments.
+
+A DP run solves the world's own model and logs one row per sweep (step = sweep: DP collects no
+frames); a learner run logs its learning curve against the DP answer (step = frames). Both
+evaluate the greedy policy in the simulator, print the tables as the texts number the states,
+and keep the tables in summary.json (``result/V``, ``result/Q``, ``result/policy``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from tensordict import TensorDictBase
+
+from rlpipe.run import worlds
+from rlpipe.run.evaluate import run_episodes
+from rlpipe.run.session import Algorithm
+
+from . import dp, learners
+
+
+class TablePolicy:
+    """Acts from a table over states: [S] actions (greedy) or [S, A] probabilities."""
+
+    def __init__(self, table):
+        table = torch.as_tensor(np.asarray(table))
+        self.probs = table.double() if table.ndim == 2 else None
+        self.actions = table.long() if table.ndim == 1 else None
+
+    def __call__(self, td: TensorDictBase) -> TensorDictBase:
+        state = td["state"]
+        if self.actions is not None:
+            return td.set("action", self.actions[state])
+        return td.set("action", torch.multinomial(self.probs[state], 1).squeeze(-1))
+
+
+def _dp_policy_table(cfg, mdp, result):
+    if cfg.algo.name == "policy_evaluation" and cfg.algo.policy == "random":
+        return dp.uniform_policy(mdp)
+    return result.policy
+
+
+def solve(cfg, mdp) -> dp.TabularResult:
+    a = cfg.algo
+    if a.name == "policy_evaluation":
+        policy = (
+            dp.uniform_policy(mdp)
+            if a.policy == "random"
+            else dp.value_iteration(mdp, a.gamma, a.tol, a.max_iterations).policy
+        )
+        return dp.policy_evaluation(
+            mdp, policy, a.gamma, method=a.method, tol=a.tol, max_iterations=a.max_iterations
+        )
+    solver = getattr(dp, a.name)
+    return solver(mdp, a.gamma, tol=a.tol, max_iterations=a.max_iterations)
+
+
+def evaluate(cfg, table, seed_offset: int = worlds.EVAL_SEED_OFFSET) -> dict[str, float]:
+    env = worlds.make_env(
+        cfg.env, num_envs=min(cfg.eval.num_envs, cfg.eval.episodes), seed=cfg.seed + seed_offset
+    )
+    return run_episodes(env, TablePolicy(table), cfg.eval.episodes).summary()
+
+
+def train_dp(session) -> dict:
+    cfg = session.cfg
+    mdp = worlds.finite_world(cfg.env)
+    result = solve(cfg, mdp)
+    for sweep, delta in enumerate(result.deltas, start=1):
+        session.log({"train/delta": delta}, sweep)
+    table = _dp_policy_table(cfg, mdp, result)
+    figures = evaluate(cfg, table)
+    session.record_eval(figures, result.iterations)
+    summary = {
+        **figures,
+        "train/iterations": result.iterations,
+        "train/frames": 0,
+        **tables(result),
+    }
+    session.save(0, {"tables": tables(result), "policy_table": np.asarray(table).tolist()})
+    print(
+        format_tables(
+            mdp, result, title=f"{cfg.algo.name} on {cfg.env.name}, gamma={cfg.algo.gamma}"
+        )
+    )
+    return summary
+
+
+def train_learner(session) -> dict:
+    cfg = session.cfg
+    mdp = worlds.finite_world(cfg.env)
+    reference = learners.reference(cfg, mdp)
+    env = worlds.make_env(cfg.env, seed=cfg.seed)
+    learner = learners.make_learner(
+        cfg.algo, mdp.n_states, mdp.n_actions, cfg.seed, reference.policy_table
+    )
+    if session.resume_state is not None:
+        with session.restoring():
+            learner.load_state_dict(session.resume_state["learner"])
+    frames = start = session.start_frames
+    next_eval = _next(frames, cfg.eval.every_frames)
+    next_save = _next(frames, cfg.checkpoint.every_frames)
+    steps = learner.learn(
+        env, cfg.collector.total_frames, start, cfg.logger.every_frames, reference
+    )
+    for frames, metrics in steps:
+        session.log(metrics, frames)
+        if frames >= next_eval:
+            next_eval = _next(frames, cfg.eval.every_frames)
+            met = session.record_eval(_figures(cfg, learner, reference), frames)
+            if met and cfg.eval.stop_at_goal:
+                break
+        if session.stop_requested():
+            break
+        if frames >= next_save:
+            next_save = _next(frames, cfg.checkpoint.every_frames)
+            session.save(frames, {"learner": learner.state_dict()})
+    session.save(frames, {"learner": learner.state_dict()})
+    figures = _figures(cfg, learner, reference)
+    session.record_eval(figures, frames)
+    result = learner.result()
+    print(
+        format_tables(mdp, result, title=f"{cfg.algo.name} on {cfg.env.name} after {frames} frames")
+    )
+    return {**figures, "train/frames": frames, **tables(result)}
+
+
+def _next(frames: int, every: int) -> int:
+    return (frames // every + 1) * every
+
+
+def _figures(cfg, learner, reference) -> dict:
+    """Greedy evaluation in the simulator and the distance to the DP answer."""
+    result = learner.result()
+    table = reference.policy_table if cfg.algo.name == "td0" else result.policy
+    return {**evaluate(cfg, table), **learners.distance(result, reference, "eval")}
+
+
+def tables(result: dp.TabularResult) -> dict:
+    Q = np.where(np.isfinite(result.Q), result.Q, None)
+    return {
+        "result/V": result.V.tolist(),
+        "result/Q": Q.tolist(),
+        "result/policy": np.asarray(result.policy).tolist(),
+    }
+
+
+def dp_policy(cfg, state, env):
+    return TablePolicy(state["policy_table"])
+
+
+def learner_policy(cfg, state, env):
+    saved = state["learner"]
+    learner = learners.make_learner(
+        cfg.algo, *np.shape(saved["Q"]), seed=cfg.seed, policy_table=saved.get("policy_table")
+    )
+    learner.load_state_dict(saved)
+    if cfg.algo.name == "td0":
+        return TablePolicy(learner.policy_table)
+    return TablePolicy(learner.result().policy)
+
+
+def format_tables(mdp, result: dp.TabularResult, title: str) -> str:
+    """The values, Q-table and greedy policy, states labelled as the texts number them."""
+    lines = [title]
+    grid = getattr(mdp, "grid_shape", None)
+    if grid is not None:
+        lines.append("V (as the grid):")
+        for row in result.V.reshape(grid):
+            lines.append("  " + " ".join(f"{v:7.2f}" for v in row))
+        arrows = np.array(["^", ">", "v", "<"])[np.asarray(result.policy)]
+        arrows[mdp.terminal] = "*"
+        lines.append("greedy policy (* goal):")
+        lines += ["  " + " ".join(row) for row in arrows.reshape(grid)]
+        return "\n".join(lines)
+    width = max(8, *(len(a) + 1 for a in mdp.action_labels))
+    head = "state".ljust(width) + "".join(f"{s:>8}" for s in mdp.state_labels)
+    lines.append(head)
+    for a, label in enumerate(mdp.action_labels):
+        lines.append(f"Q {label}".ljust(width) + "".join(f"{q:8.2f}" for q in result.Q[:, a]))
+    lines.append("V".ljust(width) + "".join(f"{v:8.2f}" for v in result.V))
+    lines.append(
+        "policy".ljust(width) + "".join(f"{mdp.action_labels[p][:7]:>8}" for p in result.policy)
+    )
+    return "\n".join(lines)
+
+
+DP = Algorithm(train=train_dp, policy=dp_policy, envs=worlds.FINITE_ENVS)
+LEARNER = Algorithm(train=train_learner, policy=learner_policy, envs=worlds.FINITE_ENVS)
