@@ -1,4 +1,4 @@
-"""rlpipe's environments: finite MDPs and the MuJoCo lunar lander.
+"""rlpipe's environments: finite MDPs, the MuJoCo lunar lander and the MuJoCo walker.
 
 Every world is a batched TorchRL ``EnvBase`` and is registered with Gymnasium under
 ``rlpipe/<Name>-v<k>`` when this package is imported.
@@ -30,3 +30,11 @@ from .lander import register_gym_ids as _register_lander_gym_ids  # noqa: E402
 _register_lander_gym_ids()
 __all__ += ["LANDER_TASKS", "LanderEnv", "LanderGymEnv", "heuristic_action"]
 # ---- end lander ----
+
+# ---- walker (envs/walker/): exports and Gymnasium ids ----
+from .walker import WalkerEnv, WalkerGymEnv  # noqa: E402
+from .walker import register_gym_ids as _register_walker_gym_ids  # noqa: E402
+
+_register_walker_gym_ids()
+__all__ += ["WalkerEnv", "WalkerGymEnv"]
+# ---- end walker ----
