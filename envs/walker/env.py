@@ -28,7 +28,7 @@ class WalkerEnv(EnvBase):
     planar torso on x, z and pitch joints, two legs with a hip hinge, a lift slide and an
     ankle held parallel to the torso, position servos, flat feet with friction on a floor).
     ``batch_size=[num_envs]``: one :meth:`step` advances all walkers in one
-    ``mujoco.batch.Batch`` call (25 physics steps of 0.01 s per 0.25 s action), and finished
+    ``mujoco.batch.Batch`` call (50 physics steps of 0.01 s per 0.5 s action), and finished
     walkers are reset alone (the ``"_reset"`` mask). The task is :class:`~.task.WalkTask`.
 
     ## Action Space
@@ -60,7 +60,7 @@ class WalkerEnv(EnvBase):
 
     ## Episode End
     ``"terminated"`` on a fall (torso 0.07 m below standing height or pitched beyond 0.5 rad),
-    ``"truncated"`` at ``max_steps`` (100 actions = 25 s; outside the physics), ``"done"``;
+    ``"truncated"`` at ``max_steps`` (100 actions = 50 s; outside the physics), ``"done"``;
     bool [N, 1].
 
     ## Arguments

@@ -33,9 +33,14 @@ from .physics import (
     Z,
 )
 
-#: Seconds per action: a toggled joint moves to its new target under physics for this long
-#: (the hips need about 0.2 s to swing the torso over the standing foot without tipping it).
-CONTROL_DT = 0.25
+#: Seconds per action: a toggled joint moves to its new target under physics for this long. A
+#: stroke (the torso carried over the standing foot) takes about 0.45 s, because the hips' torque
+#: bound (what one flat foot carries, walker.xml) limits the torso's acceleration. With 0.25 s a
+#: stroke spilled into the next action: the legs were at their targets after only 78 % of
+#: random actions, the 16-state abstraction stopped being Markov, and policy iteration on the
+#: estimated model chose swinging the lifted leg to and fro (it earned the stroke's tail); with
+#: 0.5 s they are after 100 % (``abstraction.count_transitions`` measures it).
+CONTROL_DT = 0.5
 #: The lecture's actions flip these bits of the 16-state index (see cartoon_walker.py).
 TOGGLES = np.array(cartoon.TOGGLES)
 NUM_ACTIONS = len(TOGGLES)
@@ -49,7 +54,7 @@ COMPONENT_NAMES = ("progress", "fall")
 FALL_DROP = 0.07
 FALL_PITCH = 0.5
 DEFAULT_MAX_STEPS = 100
-"""The Cartoon Walker's time limit too: 12.5 cycles of the lecture's 8-step gait (25 s)."""
+"""The Cartoon Walker's time limit too: 12.5 cycles of the lecture's 8-step gait (50 s)."""
 DEFAULT_START_STATE = cartoon.DEFAULT_START
 #: Seeded variation, drawn per walker at every reset: the ground's sliding friction, each body's
 #: mass (and inertia) as a factor of walker.xml's, and the start pose's hip angles (rad).
@@ -100,7 +105,7 @@ class WalkTask:
     ## Action Space
     ``Discrete(4)``, the lecture's: 0 right leg up/down, 1 right back/forward, 2 left up/down,
     3 left back/forward; each toggles one joint target (``s XOR (1, 3, 4, 12)[a]``) and the
-    joint then moves under physics for ``CONTROL_DT`` = 0.25 s. With ``continuous=True``,
+    joint then moves under physics for ``CONTROL_DT`` = 0.5 s. With ``continuous=True``,
     ``Box(-1, 1, (4,))``: the four targets (right lift, right hip, left lift, left hip), -1 down
     or back, +1 up or forward (the discrete positions are the corners).
 

@@ -23,9 +23,9 @@
 <mujoco model="rlpipe_walker">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- timestep 10 ms: 25 physics steps per 0.25 s action. implicitfast integrates the position
+  <!-- timestep 10 ms: 50 physics steps per 0.5 s action. implicitfast integrates the position
        servos' damping implicitly, so the stiff lift servos stay stable at this step (a 5 ms step
-       walks the lecture's gait alike, at twice the cost). -->
+       walks the lecture's gait alike, at twice the cost; a 20 ms step falls). -->
   <option timestep="0.01" integrator="implicitfast" cone="elliptic" gravity="0 0 -9.81"/>
 
   <visual>
