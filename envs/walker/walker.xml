@@ -36,7 +36,7 @@
 
   <asset>
     <!-- A pale sky behind the walker (the renderer's only asset; stepping never reads it). -->
-    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.62 0.76 0.9" rgb2="0.92 0.95 1"
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.7 0.9" rgb2="0.8 0.88 1"
              width="32" height="32"/>
   </asset>
 
