@@ -21,6 +21,8 @@ from .abstraction import (
     targets_of_states,
 )
 from .physics import (
+    BODIES,
+    JOINTS,
     LEFT_ANKLE,
     LEFT_HIP,
     LEFT_LIFT,
@@ -39,7 +41,7 @@ from .physics import (
 #: stroke spilled into the next action: the legs were at their targets after only 78 % of
 #: random actions, the 16-state abstraction stopped being Markov, and policy iteration on the
 #: estimated model chose swinging the lifted leg to and fro (it earned the stroke's tail); with
-#: 0.5 s they are after 100 % (``abstraction.count_transitions`` measures it).
+#: 0.5 s after 99.6 % (``abstraction.count_transitions`` measures it, as the tests do).
 CONTROL_DT = 0.5
 #: The lecture's actions flip these bits of the 16-state index (see cartoon_walker.py).
 TOGGLES = np.array(cartoon.TOGGLES)
@@ -223,12 +225,13 @@ class WalkTask:
 
     # ------------------------------------------------------------ episodes
     def draw_start(self, rng: np.random.Generator) -> tuple[np.ndarray, float, np.ndarray]:
-        """(hip angles (2,) right, left; friction; mass scales (7,)) of a new episode, drawn
-        from ``rng`` in this order (friction and masses only with ``vary_physics``)."""
-        friction, mass_scale = None, np.ones(7)
+        """(hip perturbations (2,) right, left; ground friction or None; mass factors per body
+        (len(BODIES),)) of a new episode, drawn from ``rng``: friction and masses first (only
+        with ``vary_physics``), then the hips."""
+        friction, mass_scale = None, np.ones(len(BODIES))
         if self.vary_physics:
             friction = rng.uniform(*FRICTION_RANGE)
-            mass_scale = rng.uniform(*MASS_SCALE_RANGE, size=7)
+            mass_scale = rng.uniform(*MASS_SCALE_RANGE, size=len(BODIES))
         hips = rng.uniform(-START_HIP_NOISE, START_HIP_NOISE, size=2)
         return hips, friction, mass_scale
 
@@ -239,7 +242,7 @@ class WalkTask:
         k = len(hip_noise)
         encoded = np.tile(targets_of_states(np.array([self.start_state])), (k, 1))
         servo = decode_targets(encoded)
-        qpos = np.zeros((k, 9))
+        qpos = np.zeros((k, len(JOINTS)))
         qpos[:, SERVO_JOINTS] = servo
         qpos[:, [RIGHT_HIP, LEFT_HIP]] += hip_noise
         qpos[:, [RIGHT_LIFT, LEFT_LIFT]] = np.maximum(qpos[:, [RIGHT_LIFT, LEFT_LIFT]], 0.0)
@@ -251,7 +254,12 @@ class WalkTask:
         return qpos, encoded
 
     def observe(
-        self, qpos: np.ndarray, qvel: np.ndarray, encoded: np.ndarray, state: np.ndarray, contacts
+        self,
+        qpos: np.ndarray,
+        qvel: np.ndarray,
+        encoded: np.ndarray,
+        state: np.ndarray,
+        contacts: np.ndarray,
     ) -> np.ndarray:
         """The observation (N, 19) float32 or the index (N,) int64."""
         if self.observation == "index":
