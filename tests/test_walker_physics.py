@@ -7,11 +7,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from rlpipe.envs import WalkerEnv
 from rlpipe.envs.walker.abstraction import (
     FALLEN,
     HIP_SWING,
     LIFT_UP,
     count_transitions,
+    estimate_finite_mdp,
     finite_mdp_from_counts,
     gait_cycle,
     measured_states,
@@ -167,6 +169,10 @@ def test_estimated_model_has_the_cartoons_rewards_and_policy_iteration_walks():
     # The legs end each action at their targets: the abstraction is faithful.
     assert counts.agreement > 0.95
     mdp = finite_mdp_from_counts(counts)
+    # estimate_finite_mdp is that pipeline, on a TorchRL env as on the numpy batch.
+    same = estimate_finite_mdp(WalkerEnv(32, seed=5), steps=60, seed=0)
+    assert np.array_equal(same.P, mdp.P) and np.array_equal(same.R, mdp.R)
+    assert mdp.terminal[FALLEN] and mdp.n_states == 17 and mdp.start[0] == 1.0
     R, fall = mdp.expected_reward, mdp.P[:, :, FALLEN]
     # The cartoon's strokes earn about +10, lifting the only standing leg is a fall (-10).
     assert R[7, 1] > 7 and R[13, 3] > 7
@@ -186,3 +192,10 @@ def test_estimated_model_has_the_cartoons_rewards_and_policy_iteration_walks():
     start = walker.torso_x
     _, ended = walk(walker, [*cycle[1:], cycle[0]], 4 * len(cycle))
     assert not ended.any() and (walker.torso_x - start > 0.5).all()
+
+
+def test_estimation_refuses_what_it_cannot_count():
+    with pytest.raises(ValueError, match="continuous"):
+        estimate_finite_mdp(WalkerBatch(2, continuous=True), steps=5)
+    with pytest.raises(ValueError, match="steps"):
+        estimate_finite_mdp(WalkerBatch(2), steps=0)

@@ -99,7 +99,7 @@ def count_transitions(env_or_batch: Any, steps: int, seed: int | None = 0) -> Tr
     """Step every walker of ``env_or_batch`` (a discrete ``WalkerEnv`` or ``WalkerBatch``)
     ``steps`` times with uniformly random actions (from ``numpy.random.default_rng(seed)``; the
     walkers' own seeds stay as the env's), resetting walkers whose episodes end, and count the
-    transitions of the target index."""
+    transitions of the target index. The batch is reset first and left mid-episode."""
     batch = getattr(env_or_batch, "batch", env_or_batch)
     if batch.task.continuous:
         raise ValueError("env_or_batch is continuous: expected the discrete walker (4 actions)")
@@ -128,8 +128,9 @@ def count_transitions(env_or_batch: Any, steps: int, seed: int | None = 0) -> Tr
 def finite_mdp_from_counts(counts: TransitionCounts, start_state: int = 0) -> FiniteMDP:
     """The maximum-likelihood model of ``counts``: P(s'|s,a) = n(s,a,s') / n(s,a) and R(s,a) the
     mean reward. A pair (s, a) never tried (every action of the both-legs-up states, which end
-    in a fall before they are observed) gets a self-loop with reward 0: a neutral guess that
-    policy iteration never prefers to a pair seen to pay. State 16, FALLEN, is terminal."""
+    in a fall before they are observed) gets a self-loop with reward 0: a neutral guess, worth
+    0 for ever, that policy iteration takes only where everything seen is worse (and those
+    states are entered only by falling). State 16, FALLEN, is terminal."""
     tried = counts.counts.sum(axis=2)
     P = np.zeros(counts.counts.shape)
     seen = tried > 0
