@@ -1,5 +1,5 @@
 """Benchmark of the MuJoCo walker: random-policy env steps per second and what the rlpipe side
-needs to know (``.venv/bin/python -m bench.bench_walker_env``; prints, writes nothing).
+needs to know (``.venv/bin/python -m bench.bench_walker_env``; writes its results.md section).
 
 (a) ``WalkerEnv`` (TorchRL rollout, uniformly random actions) and the numpy ``WalkerBatch`` under
     it, at N = 1 and N = 64; (b) the physics alone (one ``WalkerPhysics.step`` per action);
@@ -10,6 +10,7 @@ needs to know (``.venv/bin/python -m bench.bench_walker_env``; prints, writes no
 
 from __future__ import annotations
 
+import argparse
 import os
 import time
 from collections.abc import Callable
@@ -17,6 +18,7 @@ from collections.abc import Callable
 import numpy as np
 
 import rlpipe  # noqa: F401  (MUJOCO_GL, Gymnasium ids)
+from bench.common import markdown_table, write_section
 from rlpipe.envs import WalkerEnv
 from rlpipe.envs.walker.abstraction import decode_targets, estimate_finite_mdp, gait_cycle
 from rlpipe.envs.walker.core import WalkerBatch
@@ -99,22 +101,46 @@ def random_episode_length(n: int = 64, steps: int = 300) -> float:
 
 
 def main() -> None:
-    print(f"load average before: {os.getloadavg()}, cores: {os.cpu_count()}")
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument(
+        "--no-write", action="store_true", help="print the section, leave results.md as it is"
+    )
+    args = parser.parse_args()
+    load_before = os.getloadavg()[0]
+    rows = []
     for n in BATCH_SIZES:
-        print(
-            f"N={n:3d}: WalkerEnv rollout {env_rate(n):8.0f} steps/s, continuous "
-            f"{env_rate(n, True):8.0f}, WalkerBatch {batch_rate(n):8.0f}, physics alone "
-            f"{physics_rate(n):8.0f} (x50 physics steps)"
-        )
-    print(f"load average after: {os.getloadavg()}")
+        rows.append(
+            [n, f"{env_rate(n):,.0f}", f"{env_rate(n, True):,.0f}", f"{batch_rate(n):,.0f}",
+             f"{physics_rate(n):,.0f}"]
+        )  # fmt: skip
+    load_after = os.getloadavg()[0]
     mdp = estimate_finite_mdp(WalkerEnv(64, seed=3), steps=200, seed=0)
     policy = policy_iteration(mdp, GAMMA).policy
     prefix, cycle = gait_cycle(mdp, policy, 0)
-    print(f"policy iteration (gamma {GAMMA}) on the estimated model: {prefix} then {cycle}")
-    for name, gait in (("lecture", LECTURE_GAIT), ("estimated model's", cycle)):
+    gaits = []
+    for name, gait in (("the lecture's", LECTURE_GAIT), ("the estimated model's", cycle)):
         speed, ret, falls = follow(gait)
-        print(f"{name} gait: {speed:.3f} m/s, return {ret:.1f} per 100 actions, falls {falls}")
-    print(f"random actions: mean episode length {random_episode_length():.1f} actions")
+        gaits.append([name, " ".join(map(str, gait)), f"{speed:.3f}", f"{ret:.1f}", falls])
+    body = "\n\n".join(
+        [
+            f"Random-policy steps per second (best of {REPEATS}; one step = one action, "
+            f"{mdp.n_states} abstract states). Load average {load_before:.2f} before and "
+            f"{load_after:.2f} after (2 cores).",
+            markdown_table(
+                ["N", "WalkerEnv rollout", "continuous", "WalkerBatch (numpy)", "physics alone"],
+                rows,
+            ),
+            f"Policy iteration (gamma {GAMMA}) on the 16-state model estimated from random "
+            f"actions: from state 0 {prefix} then the cycle {cycle}.",
+            markdown_table(
+                ["gait", "states", "torso speed (m/s)", "return per 100 actions", "falls"], gaits
+            ),
+            f"Random actions: mean episode length {random_episode_length():.1f} actions.",
+        ]
+    )
+    print(body)
+    if not args.no_write:
+        write_section("walker_env", body, command=".venv/bin/python -m bench.bench_walker_env")
 
 
 if __name__ == "__main__":

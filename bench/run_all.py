@@ -12,6 +12,7 @@ import time
 
 BENCHMARKS = [
     "bench.bench_lander_env",
+    "bench.bench_walker_env",
     "bench.dqn_vs_sb3",
     "bench.dqn_variants",
     "bench.dqn_goals",

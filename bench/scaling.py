@@ -82,7 +82,7 @@ def collection_rate(backend: str, workers: int, sync: bool, frames_per_batch: in
     env = worlds.with_episode_returns(worlds.make_env(cfg.env, seed=cfg.seed))
     actor = nets.q_actor(cfg.algo, env)
     policy = TensorDictSequential(actor, exploration.egreedy(cfg.algo, env))
-    collector = collectors.collector(cfg, env, policy, 0)
+    collector = collectors.collector(cfg, env, policy, {"frames": 0})
     weights = collectors.WeightSync(cfg.collector, collector, policy)
     batches = iter(collector)
     try:

@@ -4,7 +4,7 @@
     rlpipe train -m key=a,b [key=value ...]            a sweep: one run per combination
     rlpipe train -m key=a,b sweep.backend=ray          the sweep's runs as Ray tasks
     rlpipe train resume=RUN_DIR [key=value ...]        continue a run from its last checkpoint
-    rlpipe eval RUN_DIR [episodes=N] [video=K]         evaluate a run's latest checkpoint
+    rlpipe eval RUN_DIR [episodes=N] [checkpoint=C]    the delivered policy on test episodes
     rlpipe report RUN_DIR [RUN_DIR ...] [out=FOLDER]   plots and report.md of runs and sweeps
     rlpipe list                                        experiments, environments, algorithms
     rlpipe --version                                   the version of rlpipe
@@ -90,17 +90,28 @@ def _train(args: list[str]) -> int:
 
 def _eval(args: list[str]) -> int:
     from rlpipe.analysis.evaluation import evaluate_run
+    from rlpipe.run.checkpoint import CHOICES
 
     if not args or "=" in args[0]:
         raise RlpipeError(
             "rlpipe eval needs a run folder first; allowed: rlpipe eval RUN_DIR "
-            "[episodes=N] [video=K]"
+            "[episodes=N] [video=K] [checkpoint=delivered|latest|best|confirmed|FRAMES]"
         )
-    options = {}
+    options: dict[str, int | str] = {}
     for item in _overrides(args[1:]):
         key, value = item.split("=", 1)
-        if key not in ("episodes", "video"):
-            raise RlpipeError(f"{key}={value!r} is not an eval option; allowed: episodes, video")
+        if key not in ("episodes", "video", "checkpoint"):
+            raise RlpipeError(
+                f"{key}={value!r} is not an eval option; allowed: episodes, video, checkpoint"
+            )
+        if key == "checkpoint":
+            if value not in CHOICES and not value.isdigit():
+                raise RlpipeError(
+                    f"checkpoint={value!r} is not allowed; allowed: {', '.join(CHOICES)} or a "
+                    "frame count"
+                )
+            options[key] = value
+            continue
         if not value.isdigit() or (key == "episodes" and int(value) < 1):
             raise RlpipeError(
                 f"{key}={value!r} is not allowed; allowed: an integer "

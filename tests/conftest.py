@@ -64,6 +64,8 @@ SCALED_RUN = [
     "eval.every_frames=256",
     "checkpoint.every_frames=256",
     "eval.episodes=2",
+    "eval.test_episodes=2",
+    "eval.confirm_episodes=2",
     "eval.num_envs=2",
     "eval.video_episodes=0",
     "logger.wandb.mode=disabled",
@@ -91,7 +93,7 @@ def check_weights_reach_workers(overrides: list[str], max_stale_batches: int):
     actor = nets.q_actor(cfg.algo, env)
     explore = exploration.egreedy(cfg.algo, env)  # epsilon 1: uniformly random actions
     policy = TensorDictSequential(actor, explore)
-    collector = collectors.collector(cfg, env, policy, 0)
+    collector = collectors.collector(cfg, env, policy, {"frames": 0})
     weights = collectors.WeightSync(cfg.collector, collector, policy)
     batches = iter(collector)
     try:

@@ -96,6 +96,8 @@ def finished(tmp_path_factory):
             "collector.total_frames=1024",
             "checkpoint.every_frames=512",
             "eval.episodes=3",
+            "eval.test_episodes=3",
+            "eval.confirm_episodes=3",
             "eval.num_envs=3",
             "logger.wandb.mode=disabled",
         )
@@ -104,8 +106,9 @@ def finished(tmp_path_factory):
 
 
 def _truncate_latest(run: Path) -> None:
-    latest = checkpoint.latest(run / "checkpoints")
-    latest.write_bytes(latest.read_bytes()[: latest.stat().st_size // 2])
+    """The newest checkpoint (what resume reads) and the delivered one (what eval reads)."""
+    for path in {checkpoint.latest(run / "checkpoints"), checkpoint.delivered(run / "checkpoints")}:
+        path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
 
 
 def _foreign_checkpoint(run: Path, other: Path) -> None:
@@ -143,7 +146,10 @@ def test_broken_run_folder_is_refused_untouched(name, damage, extra, words, fini
     shutil.copytree(finished / "dqn", run)
     damage(run, finished / "q")
     before = _contents(run)
-    commands = [["train", f"resume={run}", *extra]] + ([] if extra else [["eval", str(run)]])
+    evals = [["eval", str(run), "checkpoint=latest"]] + (
+        [["eval", str(run)]] if "trunc" in name else []
+    )
+    commands = [["train", f"resume={run}", *extra]] + ([] if extra else evals)
     for command in commands:
         buffer = io.StringIO()
         with redirect_stderr(buffer):

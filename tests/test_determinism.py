@@ -16,6 +16,8 @@ TINY = [
     "logger.wandb.mode=disabled",
     "logger.progress=never",
     "eval.episodes=3",
+    "eval.test_episodes=3",
+    "eval.confirm_episodes=3",
     "eval.num_envs=3",
 ]
 FAMILIES = {

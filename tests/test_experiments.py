@@ -17,6 +17,8 @@ TINY = [
     "eval.every_frames=300",
     "checkpoint.every_frames=300",
     "eval.episodes=3",
+    "eval.test_episodes=3",
+    "eval.confirm_episodes=3",
     "eval.num_envs=3",
     "logger.wandb.mode=disabled",
 ]

@@ -28,6 +28,8 @@ DQN = [
     "checkpoint.every_frames=1024",
     "eval.every_frames=4096",
     "eval.episodes=3",
+    "eval.test_episodes=3",
+    "eval.confirm_episodes=3",
     "eval.num_envs=3",
     "logger.progress=never",
 ]
@@ -191,7 +193,10 @@ def _assert_restores_everything(folder: Path, path: Path) -> None:
     assert target and any(not torch.equal(a, b) for a, b in zip(online, target))
     assert again["optimizer"]["state"][0]["step"] == saved["optimizer"]["state"][0]["step"] > 0
     assert again["epsilon"] == saved["epsilon"] < cfg.algo.epsilon_start
-    assert again["progress"] == saved["progress"]
+    resumed = dict(again["progress"])
+    assert resumed.pop("resumes") == saved["progress"].get("resumes", 0) + 1
+    assert resumed == {k: v for k, v in saved["progress"].items() if k != "resumes"}
+    assert saved["env_generators"]  # the training worlds continue their stream on resume
     assert len(replay_buffer) == saved["replay"]["_storage"]["_len"] > 0
 
 

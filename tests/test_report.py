@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from matplotlib.image import imread
+from scipy.stats import trim_mean
 
 from conftest import cli, rlpipe
-from rlpipe.analysis.groups import mean_band
 from rlpipe.analysis.plots_finite import greedy_path
 from rlpipe.envs import CartoonWalker
 from rlpipe.envs.cartoon_walker import transitions
@@ -29,6 +29,8 @@ LANDER_TINY = [
     "algo.updates_per_batch=1",
     "algo.compile=false",
     "eval.episodes=3",
+    "eval.test_episodes=3",
+    "eval.confirm_episodes=3",
     "eval.num_envs=3",
     "eval.every_frames=1000",
     "eval.video_episodes=1",
@@ -79,7 +81,7 @@ def test_lander_report_writes_curves_landings_and_frames(runs, capsys, renderer)
         pixels = imread(image)
         assert pixels.ndim == 3 and min(pixels.shape[:2]) > 50, image
     text = report.read_text()
-    assert "4 greedy episodes" in text and "touched down" in text
+    assert "4 greedy test episodes" in text and "touched down" in text
     # A single run: its curve is its own metrics, with no band.
     data = load_run(run)
     logged = data.curve("eval/mean_return")
@@ -117,7 +119,7 @@ def test_finite_run_without_tables_is_drawn_from_its_checkpoint(runs, tmp_path):
     (copy / "summary.json").write_text(json.dumps(kept))
     assert cli("report", str(copy)) == 0
     text = (copy / "report" / "report.md").read_text()
-    assert "latest checkpoint's greedy policy" in text
+    assert "delivered greedy policy" in text
     assert (copy / "report" / "g0_policy.png").is_file()
     row = next(line for line in text.splitlines() if line.startswith("V "))
     assert [float(v) for v in row.split()[1:]] == pytest.approx(summary["result/V"], abs=0.01)
@@ -133,16 +135,22 @@ def test_walker_gait_follows_the_policy_round_a_closed_cycle(runs):
         assert trans[state][policy[state]] == following
 
 
-def test_sweep_curve_is_the_mean_and_band_of_its_runs(runs, tmp_path):
+def test_sweep_curve_is_the_iqm_and_interval_of_its_runs(runs, tmp_path):
     sweep = tmp_path / "sweep"
     shutil.copytree(runs / "sweep", sweep)
     # Hand-made metrics: run 2 skips step 200 (interpolated there) and runs on to 400
-    # (outside the common range); eval values only on some rows.
+    # (outside the common range); eval values only on some rows; a fourth run makes the
+    # interquartile mean differ from the mean.
     made = {
         "0": [(100, 1.0, ""), (200, 2.0, 10.0), (300, 4.0, "")],
         "1": [(100, 3.0, 20.0), (200, 5.0, ""), (300, 5.0, 30.0)],
         "2": [(100, 2.0, 15.0), (300, 9.0, 40.0), (400, 7.0, "")],
+        "3": [(100, 100.0, 0.0), (200, 100.0, 0.0), (300, 100.0, 0.0)],
     }
+    shutil.copytree(sweep / "0", sweep / "3")
+    jobs = json.loads((sweep / "sweep.json").read_text())
+    jobs["jobs"].append({**jobs["jobs"][0], "run_dir": str(sweep / "3")})
+    (sweep / "sweep.json").write_text(json.dumps(jobs))
     for run, rows in made.items():
         with open(sweep / run / "metrics.csv", "w", newline="") as handle:
             writer = csv.writer(handle)
@@ -152,32 +160,24 @@ def test_sweep_curve_is_the_mean_and_band_of_its_runs(runs, tmp_path):
     curves = _curves(sweep / "report" / "curves.csv")
     train = [r for r in curves if r["metric"] == "train/episode_return"]
     by_step = {
-        100: [1.0, 3.0, 2.0],
-        200: [2.0, 5.0, (2.0 + 9.0) / 2],
-        300: [4.0, 5.0, 9.0],
+        100: [1.0, 3.0, 2.0, 100.0],
+        200: [2.0, 5.0, (2.0 + 9.0) / 2, 100.0],
+        300: [4.0, 5.0, 9.0, 100.0],
     }
     assert [float(r["step"]) for r in train] == list(by_step)
     for row, values in zip(train, by_step.values()):
-        mean, sd = statistics.mean(values), statistics.stdev(values)
-        assert float(row["mean"]) == pytest.approx(mean)
-        assert float(row["low"]) == pytest.approx(mean - sd)
-        assert float(row["high"]) == pytest.approx(mean + sd)
-        assert row["runs"] == "3" and row["group"] == "mars_rover_q_learning"
+        iqm = trim_mean(values, 0.25)  # the middle two of four
+        assert float(row["mean"]) == pytest.approx(iqm)
+        assert float(row["mean"]) < statistics.mean(values)  # the outlier run counts less
+        assert min(values) <= float(row["low"]) <= iqm <= float(row["high"]) <= max(values)
+        assert row["runs"] == "4" and row["group"] == "mars_rover_q_learning"
     evals = [r for r in curves if r["metric"] == "eval/mean_return"]
     # Eval rows: run 0 has one value (step 200), so the common range is that step alone, where
     # run 1 is interpolated between 20 (100) and 30 (300) and run 2 between 15 and 40.
     assert [float(r["step"]) for r in evals] == [200.0]
-    values = [10.0, 25.0, 27.5]
-    assert float(evals[0]["mean"]) == pytest.approx(statistics.mean(values))
-    assert float(evals[0]["high"]) == pytest.approx(
-        statistics.mean(values) + statistics.stdev(values)
-    )
-
-
-def test_mean_band_of_one_curve_has_no_spread():
-    band = mean_band([(np.array([1, 2, 3]), np.array([5.0, np.nan, 7.0]))])
-    assert band.steps.tolist() == [1, 3] and band.runs == 1
-    assert band.low.tolist() == band.mean.tolist() == band.high.tolist() == [5.0, 7.0]
+    assert float(evals[0]["mean"]) == pytest.approx(trim_mean([10.0, 25.0, 27.5, 0.0], 0.25))
+    text = (sweep / "report" / "report.md").read_text()
+    assert "## Across seeds" in text and "IQM" in text and "performance_profile.png" in text
 
 
 def test_curves_come_from_the_wandb_files_without_metrics_csv(runs, tmp_path):
@@ -196,8 +196,8 @@ def test_curves_come_from_the_wandb_files_without_metrics_csv(runs, tmp_path):
 def test_a_report_that_fails_midway_leaves_nothing(runs, tmp_path, capsys):
     broken = tmp_path / "broken"
     shutil.copytree(runs / "lander", broken, ignore=shutil.ignore_patterns("report", "wandb"))
-    (checkpoint,) = (broken / "checkpoints").iterdir()
-    checkpoint.write_bytes(checkpoint.read_bytes()[:100])  # truncated
+    for checkpoint in (broken / "checkpoints").iterdir():  # the delivered one among them
+        checkpoint.write_bytes(checkpoint.read_bytes()[:100])  # truncated
     assert cli("report", str(broken)) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "unreadable" in err[0]
@@ -246,3 +246,21 @@ def test_real_process_exit_code_and_no_traceback(tmp_path):
     assert result.stderr.strip().count("\n") == 0, result.stderr
     assert result.stderr.startswith("rlpipe: error: ") and "no_such_run" in result.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_across_seed_statistics_are_rliables():
+    from rlpipe.analysis import seeds
+
+    scores = [100.0, 200.0, 210.0, 220.0, 900.0]
+    iqm, low, high = seeds.iqm_interval(scores)
+    assert iqm == pytest.approx(trim_mean(scores, 0.25))
+    assert min(scores) <= low <= iqm <= high <= max(scores)
+    assert seeds.iqm_interval(scores) == (iqm, low, high)  # a fixed bootstrap seed
+    p, low, high = seeds.probability_of_improvement([10.0, 11, 12], [1.0, 2, 3])
+    assert p == 1.0 and low == 1.0
+    p, _, _ = seeds.probability_of_improvement([1.0, 2, 3], [1.0, 2, 3])
+    assert p == pytest.approx(0.5)  # ties count half
+    thresholds = np.array([0.0, 150.0, 1000.0])
+    profiles, intervals = seeds.performance_profile({"a": scores}, thresholds)
+    assert profiles["a"].tolist() == [1.0, 0.8, 0.0]
+    assert intervals["a"].shape == (2, 3)

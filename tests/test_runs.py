@@ -96,13 +96,25 @@ def test_wandb_offline_run_holds_config_and_metrics(learner_run):
                 assert float(item[key]) == pytest.approx(float(value)), (step, key)
 
 
-def test_eval_reads_the_latest_checkpoint(learner_run, capsys):
-    assert cli("eval", str(learner_run), "episodes=7") == 0
+def test_eval_reads_the_delivered_checkpoint_or_the_one_named(learner_run, capsys):
+    summary = json.loads((learner_run / "summary.json").read_text())
+    assert cli("eval", str(learner_run)) == 0  # the test episodes of the delivered policy
     out = capsys.readouterr().out
     assert "eval/mean_return" in out and "eval/episodes" in out
     (saved,) = (learner_run / "eval").glob("eval-*.json")
     result = json.loads(saved.read_text())
+    assert result["checkpoint/frames"] == summary["delivered/frames"]
+    assert result["checkpoint/kind"] == summary["delivered/kind"] != "step"
+    for key in ("eval/episodes", "eval/mean_return", "eval/success_rate", "eval/std_return"):
+        if key in summary:  # the same test episodes, the same policy: the same figures
+            assert result[key] == summary[key], key
+    saved.unlink()
+    assert cli("eval", str(learner_run), "episodes=7", "checkpoint=latest") == 0
+    (saved,) = (learner_run / "eval").glob("eval-*.json")
+    result = json.loads(saved.read_text())
     assert result["eval/episodes"] == 7 and result["checkpoint/frames"] == 3000
+    assert result["checkpoint/kind"] == "step"
+    saved.unlink()
 
 
 def test_resume_continues_from_the_checkpoint(tmp_path):

@@ -20,14 +20,15 @@ def test_learner_weights_reach_local_workers_only_when_pushed(sync):
         ["collector.workers=2", f"collector.sync={str(sync).lower()}"],
         max_stale_batches=0 if sync else 4,
     )
-    if sync:  # each worker steps its own seed; worker 0 the worlds of a workers=1 run
+    if sync:  # each worker steps its own stream; worker 0 the worlds of a workers=1 run
         n = cfg.env.num_envs
         assert first.shape == (2 * n, 16)  # [workers * envs, time]: 64 frames a batch
         start = first["observation"][:, 0]
         assert not start[:n].allclose(start[n:])
-        alone = worlds.make_env(cfg.env, seed=cfg.seed).reset()["observation"]
+        alone = worlds.training_env(cfg).reset()["observation"]
         assert start[:n].allclose(alone)
-    assert collectors.worker_seeds(3, 2) == [3, 3 + collectors.WORKER_SEED_STRIDE]
+        second = worlds.training_env(cfg, worker=1).reset()["observation"]
+        assert start[n:].allclose(second)
 
 
 def _rows(folder):

@@ -19,6 +19,8 @@ collector:
   total_frames: 3000000
   frames_per_batch: 256
 eval:
+  test_episodes: 1000
+  confirm_episodes: 1000
   episodes: 100
   num_envs: 100
   every_frames: 100000

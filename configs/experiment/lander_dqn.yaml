@@ -30,6 +30,8 @@ collector:
   frames_per_batch: 128
   init_random_frames: 5000
 eval:
+  test_episodes: 1000
+  confirm_episodes: 1000
   episodes: 100
   num_envs: 100
   every_frames: 20000

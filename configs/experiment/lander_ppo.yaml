@@ -21,6 +21,8 @@ collector:
   total_frames: 2000000
   frames_per_batch: 8192
 eval:
+  test_episodes: 1000
+  confirm_episodes: 1000
   episodes: 100
   num_envs: 100
   every_frames: 65536

@@ -26,6 +26,8 @@ collector:
   frames_per_batch: 4
   init_random_frames: 64
 eval:
+  test_episodes: 1000
+  confirm_episodes: 1000
   episodes: 100
   num_envs: 100
   every_frames: 50000

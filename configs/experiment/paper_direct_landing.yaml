@@ -28,6 +28,8 @@ collector:
   total_frames: 200000
   frames_per_batch: 64
 eval:
+  test_episodes: 1000
+  confirm_episodes: 1000
   episodes: 100
   num_envs: 100
   every_frames: 20000

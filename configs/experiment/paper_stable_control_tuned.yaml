@@ -28,6 +28,8 @@ collector:
   frames_per_batch: 64
   init_random_frames: 2000
 eval:
+  test_episodes: 1000
+  confirm_episodes: 1000
   episodes: 100
   num_envs: 100
   every_frames: 10000

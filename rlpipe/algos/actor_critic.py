@@ -89,12 +89,11 @@ def train(session) -> dict:
             f"at most collector.frames_per_batch ({cfg.collector.frames_per_batch})",
             "is too large",
         )
-    env = worlds.with_episode_returns(worlds.make_env(cfg.env, seed=cfg.seed))
-    eval_env = worlds.evaluation_env(cfg)
+    env = worlds.training_env(cfg)
     actor = nets.policy_actor(algo, env)
     critic = nets.value_network(algo, env)
     loss = losses.actor_critic_loss(algo, actor, critic)
-    run = on_policy.start(session, env, eval_env, actor, critic, loss)
+    run = on_policy.start(session, env, actor, critic, loss)
     frames, total = run.progress["frames"], cfg.collector.total_frames
     minibatches = minibatch_buffer(algo, cfg.collector.frames_per_batch)
     for batch in run.collector:

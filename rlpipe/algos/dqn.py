@@ -53,8 +53,7 @@ def update(
 
 def train(session) -> dict:
     cfg, algo = session.cfg, session.cfg.algo
-    env = worlds.with_episode_returns(worlds.make_env(cfg.env, seed=cfg.seed))
-    eval_env = worlds.evaluation_env(cfg)
+    env = worlds.training_env(cfg)
     actor = nets.q_actor(algo, env)
     explore = exploration.egreedy(algo, env)
     loss = losses.dqn_loss(algo, actor)
@@ -70,18 +69,21 @@ def train(session) -> dict:
         with session.restoring():
             saved = session.resume_state
             _restore(saved, actor, loss, optim, explore, replay_buffer, progress, window)
-    policy = TensorDictSequential(actor, explore)
+            worlds.restore_generators(env, saved)
+    # n-step returns on the learner's side, after the episodes are counted from the batch's
+    # own done flags (the windows' flags mark an episode's end up to n times).
     n_step = replay.NStepReturns(algo.gamma, algo.n_step) if algo.n_step > 1 else None
-    collector = collectors.collector(cfg, env, policy, progress["frames"], postproc=n_step)
+    policy = TensorDictSequential(actor, explore)
+    collector = collectors.collector(cfg, env, policy, progress)
     weights = collectors.WeightSync(cfg.collector, collector, policy)
     frames = progress["frames"]
     books = bookkeeping.Bookkeeping(
         session,
         actor,
-        eval_env,
         window,
         progress,
         lambda at: state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, at),
+        train_env=None if cfg.collector.remote else env,
     )
 
     def step(sample) -> None:
@@ -98,7 +100,7 @@ def train(session) -> dict:
         if out["train/skipped_batches"] > 0:
             return
         if algo.prioritized:
-            replay_buffer.update_tensordict_priority(sample)
+            replay.update_priorities(replay_buffer, sample)
         target.step()
         progress["updates"] += 1
 
@@ -108,11 +110,12 @@ def train(session) -> dict:
         learning = frames > cfg.collector.init_random_frames
         if stacks is not None:
             for episode in stacks.push(batch):
+                episode = n_step(episode.unsqueeze(0)).squeeze(0) if n_step else episode
                 if learning:
                     for start in range(episode.shape[0], 0, -algo.batch_size):
                         step(episode[max(start - algo.batch_size, 0) : start])
         else:
-            replay_buffer.extend(batch.reshape(-1))
+            replay_buffer.extend((n_step(batch) if n_step else batch).reshape(-1))
             if learning and len(replay_buffer) >= algo.batch_size:
                 progress["debt"] += algo.updates_per_batch
                 while progress["debt"] >= 1.0:
@@ -158,6 +161,7 @@ def _restore(saved, actor, loss, optim, explore, replay_buffer, progress, window
     optim.load_state_dict(saved["optimizer"])
     explore.eps.fill_(saved["epsilon"])
     progress.update(saved["progress"])
+    progress["resumes"] = progress.get("resumes", 0) + 1
     window.recent.extend(saved["recent_returns"])
     if "replay" in saved:
         replay_buffer.load_state_dict(saved["replay"])

@@ -12,6 +12,7 @@ from torchrl.modules import ProbabilisticActor
 
 from rlpipe.parts.episodes import Window
 from rlpipe.parts.nets import policy_actor
+from rlpipe.run import worlds
 from rlpipe.run.bookkeeping import Bookkeeping
 from rlpipe.scale.collectors import collector
 
@@ -32,6 +33,7 @@ def restore(saved: dict, actor, critic, optim, progress: dict, window) -> None:
     critic.load_state_dict(saved["critic"])
     optim.load_state_dict(saved["optimizer"])
     progress.update(saved["progress"])
+    progress["resumes"] = progress.get("resumes", 0) + 1
     window.recent.extend(saved["recent_returns"])
 
 
@@ -56,7 +58,7 @@ class OnPolicyRun:
     books: Bookkeeping
 
 
-def start(session, env, eval_env, actor, critic, loss, reference=None) -> OnPolicyRun:
+def start(session, env, actor, critic, loss, reference=None) -> OnPolicyRun:
     """Adam over the loss's parameters, the counters and statistics (restored from the
     checkpoint on resume), the collector for the frames still to collect, the bookkeeping."""
     params = list(loss.parameters())
@@ -66,10 +68,11 @@ def start(session, env, eval_env, actor, critic, loss, reference=None) -> OnPoli
     if session.resume_state is not None:
         with session.restoring():
             restore(session.resume_state, actor, critic, optim, progress, window)
-    run_collector = collector(session.cfg, env, actor, progress["frames"])
+            worlds.restore_generators(env, session.resume_state)
+    run_collector = collector(session.cfg, env, actor, progress)
 
     def state(frames: int) -> dict:
         return checkpoint(actor, critic, optim, progress, window, frames)
 
-    books = Bookkeeping(session, actor, eval_env, window, progress, state, reference)
+    books = Bookkeeping(session, actor, window, progress, state, env, reference)
     return OnPolicyRun(params, optim, progress, window, run_collector, books)

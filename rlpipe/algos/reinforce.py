@@ -60,13 +60,12 @@ def update(episodes, loss, optim, params, algo) -> dict[str, torch.Tensor]:
 
 def train(session) -> dict:
     cfg, algo = session.cfg, session.cfg.algo
-    env = worlds.with_episode_returns(worlds.make_env(cfg.env, seed=cfg.seed))
-    eval_env = worlds.evaluation_env(cfg)
+    env = worlds.training_env(cfg)
     reference = _reference(session)
     actor = nets.policy_actor(algo, env)
     critic = nets.value_network(algo, env) if algo.baseline else nets.zero_value(env)
     loss = losses.reinforce_loss(algo, actor, critic)
-    run = on_policy.start(session, env, eval_env, actor, critic, loss, reference)
+    run = on_policy.start(session, env, actor, critic, loss, reference)
     progress, window, frames = run.progress, run.window, run.progress["frames"]
     stacks, finished = EpisodeStacks(), []
     for batch in run.collector:
@@ -95,7 +94,8 @@ def _reference(session) -> dict[str, float]:
     if cfg.env.name not in worlds.FINITE_ENVS:
         return {}  # algos.registry.check_compatible refuses eval.goal_fraction here
     policy = policy_iteration(worlds.finite_world(cfg.env), cfg.algo.gamma).policy
-    returns = run_episodes(worlds.evaluation_env(cfg), TablePolicy(policy), cfg.eval.episodes)
+    env = worlds.episodes_env(cfg, "validation", cfg.eval.episodes)  # the validation episodes
+    returns = run_episodes(env, TablePolicy(policy), cfg.eval.episodes)
     value = returns.summary()["eval/mean_return"]
     if cfg.eval.goal_fraction is not None:
         session.goal_return = cfg.eval.goal_fraction * value

@@ -1,6 +1,6 @@
 """Runs that differ only in their seed, put together: ``group_runs`` makes one curve of them, and
-``mean_band`` gives the mean and the spread of their curves (for `rlpipe report` and the
-notebooks)."""
+``iqm_band`` gives the interquartile mean of their curves with its interval (for `rlpipe report`
+and the notebooks)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rlpipe.run.reading import RunData
+
+from .seeds import iqm_intervals
 
 NOT_A_VARIANT = ("seed", "run_dir", "resume", "experiment", "logger")
 """Override keys (or their first part) that do not make runs different experiments: runs that
@@ -26,11 +28,11 @@ class Group:
 
 @dataclass
 class Band:
-    """Mean of several runs' curves on their common steps, with mean -/+ one standard deviation
-    across runs (ddof=1; no spread for a single run)."""
+    """Several runs' curves on their common steps: the interquartile mean across runs with its
+    95% stratified bootstrap interval (rliable); a single run's curve as it is."""
 
     steps: np.ndarray
-    mean: np.ndarray
+    center: np.ndarray
     low: np.ndarray
     high: np.ndarray
     runs: int
@@ -65,13 +67,14 @@ def group_runs(runs: Sequence[RunData]) -> list[Group]:
     return list(groups.values())
 
 
-def mean_band(curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> Band:
-    """The mean of several (steps, values) curves and its band (see Band).
+def iqm_band(curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> Band:
+    """The interquartile mean of several (steps, values) curves and its 95% stratified
+    bootstrap interval (rliable, Agarwal et al. 2021), step by step.
 
     The curves are compared on the steps where all of them have data: the union of their steps
     within the latest first step and the earliest last step, each curve linearly interpolated
     there (seeds of a sweep log at the same steps, so nothing is interpolated for them; a run
-    stopped early at its goal shortens the common range rather than biasing the mean).
+    stopped early at its goal shortens the common range rather than biasing the curve).
     """
     curves = [(np.asarray(s, float), np.asarray(v, float)) for s, v in curves]
     curves = [(s[np.isfinite(v)], v[np.isfinite(v)]) for s, v in curves]
@@ -86,6 +89,5 @@ def mean_band(curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> Band:
     stop = min(s[-1] for s, _ in curves)
     steps = np.unique(np.concatenate([s[(s >= start) & (s <= stop)] for s, _ in curves]))
     stacked = np.stack([np.interp(steps, s, v) for s, v in curves])
-    mean = stacked.mean(axis=0)
-    spread = stacked.std(axis=0, ddof=1)
-    return Band(steps, mean, mean - spread, mean + spread, len(curves))
+    center, low, high = iqm_intervals(stacked)
+    return Band(steps, center, low, high, len(curves))

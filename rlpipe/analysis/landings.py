@@ -199,10 +199,12 @@ def record_landings(
     return landings
 
 
-def run_landings(run_dir: str, episodes: int = 10, seed: int | None = None) -> list[Landing]:
-    """Greedy landings of a lander run's latest checkpoint, on the evaluation seeds (as
-    `rlpipe eval`: seed + EVAL_SEED_OFFSET unless ``seed`` is given)."""
-    cfg, env, policy = run_policy(run_dir, num_envs=episodes, seed=seed)
+def run_landings(
+    run_dir: str, episodes: int = 10, seed=None, choice: str = "delivered"
+) -> list[Landing]:
+    """Greedy landings of a lander run's delivered policy (or the checkpoint ``choice`` names),
+    on its test worlds (as `rlpipe eval`) unless ``seed`` is given."""
+    cfg, env, policy = run_policy(run_dir, num_envs=episodes, seed=seed, choice=choice)
     try:
         if cfg.env.name != "lander":
             raise RlpipeError(f"run {run_dir!r} is not a lander run (env {cfg.env.name!r})")

@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 from rlpipe.algos.registry import ALGOS
 from rlpipe.tabular.runs import DP
 
-from .groups import Band, Group, mean_band
+from .groups import Band, Group, iqm_band
 
 COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 LINESTYLES = ("-", "--", ":", "-.")
@@ -103,19 +103,19 @@ def panel_columns(panel: Panel, groups: Sequence[Group]) -> list[str]:
 
 
 def group_band(group: Group, column: str) -> Band:
-    """The mean and band of ``column`` over the runs of ``group``."""
-    return mean_band([c for c in (run.curve(column) for run in group.runs) if c is not None])
+    """The IQM and its interval of ``column`` over the runs of ``group``."""
+    return iqm_band([c for c in (run.curve(column) for run in group.runs) if c is not None])
 
 
 def draw_band(ax: Axes, band: Band, label: str, color: str, linestyle: str = "-") -> None:
-    """The mean as a line (a marker where there are few points) and the band as a shade."""
+    """The IQM as a line (a marker where there are few points) and its interval as a shade."""
     if not band.steps.size:
         return
     marker = "o" if band.steps.size <= 12 else None
-    suffix = f" (mean of {band.runs})" if band.runs > 1 else ""
+    suffix = f" (IQM of {band.runs}, 95% CI)" if band.runs > 1 else ""
     ax.plot(
         band.steps,
-        band.mean,
+        band.center,
         color=color,
         linestyle=linestyle,
         marker=marker,

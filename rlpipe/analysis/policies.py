@@ -1,6 +1,6 @@
-"""The policy a run leaves behind, re-created from its folder for analysis: the latest
-checkpoint's greedy policy on a fresh env (as `rlpipe eval` builds it), and for a finite world
-the action it takes in every state."""
+"""The policy a run leaves behind, re-created from its folder for analysis: the delivered
+checkpoint's greedy policy (or the one named) on the run's test worlds, as `rlpipe eval` builds
+it, and for a finite world the action it takes in every state."""
 
 from __future__ import annotations
 
@@ -15,23 +15,34 @@ from rlpipe.algos.registry import ALGOS
 from rlpipe.config import RlpipeError
 from rlpipe.run import checkpoint, worlds
 from rlpipe.run.folder import RunFolder
+from rlpipe.run.seeding import stream
 from rlpipe.run.session import compose_resume
 
 Policy = Callable[[TensorDictBase], TensorDictBase]
 
 
-def run_policy(run_dir: str, num_envs: int, seed: int | None = None) -> tuple[Any, Any, Policy]:
-    """(config, env, policy) of a run's latest checkpoint; the env has ``num_envs`` copies seeded
-    like `rlpipe eval`'s (seed + EVAL_SEED_OFFSET) unless ``seed`` is given. Close the env."""
+def run_checkpoint(run_dir: str, choice: str = "delivered") -> tuple[Any, dict[str, Any]]:
+    """(config, checkpoint payload) of the checkpoint ``choice`` names (checkpoint.chosen:
+    delivered by default, latest, best, confirmed, or a frame count) of a run folder."""
     composed = compose_resume(run_dir, [])
-    cfg = composed.cfg
-    latest = checkpoint.latest(RunFolder(run_dir).checkpoints)
-    if latest is None:
+    path = checkpoint.chosen(RunFolder(run_dir).checkpoints, choice)
+    if path is None:
+        what = "no checkpoint yet" if choice == "delivered" else f"no {choice} checkpoint"
         raise RlpipeError(
-            f"run folder {run_dir!r} has no checkpoint yet; allowed: a run that saved one"
+            f"run folder {run_dir!r} has {what}; allowed: a run that saved one "
+            f"(checkpoint={', '.join(checkpoint.CHOICES)} or a frame count it saved)"
         )
-    payload = checkpoint.load(latest, composed.experiment)
-    seed = cfg.seed + worlds.EVAL_SEED_OFFSET if seed is None else seed
+    return composed.cfg, checkpoint.load(path, composed.experiment)
+
+
+def run_policy(
+    run_dir: str, num_envs: int, seed=None, choice: str = "delivered"
+) -> tuple[Any, Any, Policy]:
+    """(config, env, policy) of a run's delivered policy (or the checkpoint ``choice`` names);
+    the env has ``num_envs`` copies on the run's test stream (as `rlpipe eval`) unless ``seed``
+    is given. Close the env."""
+    cfg, payload = run_checkpoint(run_dir, choice)
+    seed = stream(cfg.seed, "test") if seed is None else seed
     env = worlds.make_env(cfg.env, num_envs=num_envs, seed=seed)
     return cfg, env, ALGOS[cfg.algo.name].policy(cfg, payload["state"], env)
 

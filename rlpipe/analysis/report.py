@@ -2,10 +2,10 @@
 report.md that shows them.
 
 Into ``RUN_DIR/report/`` (one run or sweep folder) or ``out=FOLDER``: learning curves (runs that
-differ only in their seed drawn as their mean with a band of one standard deviation), greedy
+differ only in their seed drawn as their interquartile mean with its 95% interval), greedy
 evaluation return and success rate, loss, epsilon, frames per second, and ``curves.csv`` with
 the numbers behind them; for a finite world its Q-table and its values and greedy policy drawn
-on the world; for the MuJoCo lander ``episodes`` greedy landings of the latest checkpoint (paths
+on the world; for the MuJoCo lander ``episodes`` greedy landings of the delivered policy (paths
 coloured by thrust, touchdowns against the task's success limits) and a strip of frames from an
 evaluation video. Every input is checked before anything is written; the files are made in a
 temporary folder and moved in only when all of them are done.
@@ -27,7 +27,7 @@ from rlpipe.config import RlpipeError
 from rlpipe.run.reading import load_run, run_folders
 from rlpipe.run.worlds import FINITE_ENVS
 
-from . import plots, sections
+from . import across_seeds, plots, sections
 from .groups import Group, group_runs
 
 DEFAULT_LANDINGS = 20
@@ -47,6 +47,7 @@ def write_report(
     with staged(target) as tmp:
         lines = [f"# rlpipe report: {', '.join(g.label for g in groups)}", ""]
         lines += _runs_table(groups)
+        lines += across_seeds.section(groups, tmp)
         lines += _curve_sections(groups, tmp)
         for g, group in enumerate(groups):
             lines += _run_sections(group, tmp, f"g{g}", episodes)
@@ -91,18 +92,20 @@ def staged(target: Path) -> Iterator[Path]:
 
 def _runs_table(groups: Sequence[Group]) -> list[str]:
     lines = [
-        "| curve | runs | frames | final greedy return | success rate | seconds | folders |",
+        "| curve | runs | frames | final test return | success rate | seconds | folders |",
         "|---|---|---|---|---|---|---|",
     ]
     for group in groups:
         summaries = [run.summary for run in group.runs]
         returns = _values(summaries, "eval/mean_return")
         if len(returns) > 1:
-            ret = f"{np.mean(returns):.2f} ± {np.std(returns, ddof=1):.2f} (sd over runs)"
+            ret = (
+                f"{np.mean(returns):.2f} ± {np.std(returns, ddof=1):.2f} (sd over runs; IQM below)"
+            )
         elif returns:
             spread = summaries[0].get("eval/std_return", float("nan"))
             episodes = summaries[0].get("eval/episodes", "?")
-            ret = f"{returns[0]:.2f} ± {spread:.2f} (sd over {episodes} episodes)"
+            ret = f"{returns[0]:.2f} ± {spread:.2f} (sd over {episodes} test episodes)"
         else:
             ret = "-"
         success = _values(summaries, "eval/success_rate")
@@ -133,8 +136,8 @@ def _curve_sections(groups: Sequence[Group], tmp: Path) -> list[str]:
     lines = ["## Learning curves", ""]
     if several:
         lines += [
-            "Runs that differ only in their seed are drawn as their mean (on the steps all of "
-            "them logged) with a band of one standard deviation across runs.",
+            "Runs that differ only in their seed are drawn as their interquartile mean (on the "
+            "steps all of them logged) with its 95% stratified bootstrap interval as the band.",
             "",
         ]
     rows = []
@@ -148,7 +151,7 @@ def _curve_sections(groups: Sequence[Group], tmp: Path) -> list[str]:
         for (label, column), band in bands.items():
             for k, step in enumerate(band.steps):
                 rows.append(
-                    [label, column, step, band.mean[k], band.low[k], band.high[k], band.runs]
+                    [label, column, step, band.center[k], band.low[k], band.high[k], band.runs]
                 )
     if not rows:
         return [*lines, "No metrics were logged.", ""]

@@ -71,9 +71,9 @@ def _tables(
     try:
         values = policy_evaluation(mdp, policy, gamma, method="exact")
     except RlpipeError as err:  # a policy that never ends, undiscounted: no values to show
-        return np.zeros(mdp.n_states), None, policy, [f"The latest checkpoint's policy: {err}.", ""]
+        return np.zeros(mdp.n_states), None, policy, [f"The delivered policy: {err}.", ""]
     note = [
-        f"The latest checkpoint's greedy policy, its values computed exactly from the world's "
+        f"The delivered greedy policy, its values computed exactly from the world's "
         f"model at gamma = {gamma:g} (the run keeps no Q-table).",
         "",
     ]
@@ -81,7 +81,7 @@ def _tables(
 
 
 def lander(run: RunData, folder: Path, prefix: str, episodes: int) -> list[str]:
-    """Greedy landings of the latest checkpoint (paths coloured by thrust, touchdowns against
+    """Greedy landings of the delivered policy (paths coloured by thrust, touchdowns against
     the success limits) and a strip of frames from an evaluation video."""
     lines: list[str] = []
     if checkpoint.latest(run.path / "checkpoints") is None:
@@ -93,8 +93,7 @@ def lander(run: RunData, folder: Path, prefix: str, episodes: int) -> list[str]:
         lander_plots.draw_paths(ax, landings)
         plots.save(figure, folder / f"{prefix}_landings.png")
         lines += [
-            f"{len(landings)} greedy episodes of the latest checkpoint on the evaluation seeds: "
-            f"{wins} successful.",
+            f"{len(landings)} greedy test episodes of the delivered policy: {wins} successful.",
             "",
             f"![greedy episodes]({prefix}_landings.png)",
             "",

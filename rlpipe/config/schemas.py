@@ -302,30 +302,38 @@ class CollectorConfig(Schema):
 
 @dataclass
 class EvalConfig(Schema):
-    """Greedy evaluation on a separate env."""
+    """Greedy evaluations on held-out worlds (rlpipe/run/protocol.py): validation episodes
+    during the run, confirmation episodes for a goal, test episodes at the end."""
 
     episodes: int = opt(100, ge(1))
-    """Episodes per evaluation (and for the final one in summary.json)."""
+    """Validation episodes of each periodic evaluation (the same episodes every time); they
+    select the best checkpoint and say when a goal is worth confirming."""
     every_frames: int = opt(25_000, ge(1))
-    """Evaluate every this many collected frames."""
+    """Validate every this many collected frames."""
     num_envs: int = opt(100, ge(1))
-    """Evaluation envs stepped together (each plays whole episodes)."""
+    """Evaluation worlds stepped together (each plays whole episodes, one after another)."""
+    test_episodes: int = opt(100, ge(1))
+    """Test episodes of the final evaluation of the delivered policy (summary.json's eval/*)
+    and of `rlpipe eval`: a held-out stream used for no decision."""
+    confirm_episodes: int = opt(100, ge(1))
+    """Fresh held-out episodes that confirm a goal a validation met (new ones at each try)."""
     video_episodes: int = opt(1, ge(0))
-    """Episodes rendered to mp4 in videos/ at the final evaluation (where the env renders)."""
+    """Test episodes rendered to mp4 in videos/ at the final evaluation (where the env renders)."""
     goal_return: float | None = None
-    """The goal: mean return over `episodes` episodes (null: none). summary.json records when the
-    goal was first met (frames, seconds)."""
+    """The goal: mean return (null: none). It counts only when confirmed on
+    confirm_episodes held-out episodes; summary.json records when (goal/*)."""
     goal_success_rate: float | None = opt(None, optional(between(0.0, 1.0)))
     """The goal's success rate, where the task defines success (null: none)."""
     goal_on: str = opt("eval", one_of("eval", "train_last_100"))
-    """What must reach goal_return: the greedy evaluation's mean, or the mean return of the last
-    100 training episodes (the lecture lab's "solved")."""
+    """What calls for a confirmation: a validation meeting the goal, or the mean return of
+    the last 100 training episodes reaching goal_return (the lecture lab's "solved", recorded
+    as solved/*)."""
     stop_at_goal: bool = False
-    """End the run when the goal is first met."""
+    """End the run when the goal is confirmed."""
     goal_fraction: float | None = opt(None, optional(between(0.0, 1.0, low_open=True)))
     """Finite worlds, policy-gradient runs: the goal return is this fraction of the return of
-    policy iteration's policy on the same evaluation episodes (reference/policy_iteration_return
-    in summary.json) instead of goal_return; null: goal_return."""
+    policy iteration's policy on the validation episodes (reference/policy_iteration_return in
+    summary.json) instead of goal_return; null: goal_return."""
 
 
 @dataclass

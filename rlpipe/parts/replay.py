@@ -58,3 +58,11 @@ class NStepReturns(nn.Module):
             index = last.reshape(*last.shape, *([1] * (flag.ndim - batch.ndim)))
             out["next", key] = flag.gather(time, index.expand_as(flag))
         return out
+
+
+def update_priorities(replay_buffer: TensorDictReplayBuffer, sample) -> None:
+    """Set the sampled transitions' priorities to |TD error| (Schaul et al. 2016; the sampler
+    adds its eps and raises the sum to alpha). TorchRL's DQNLoss writes the *squared* error into
+    ``td_error``, which as it is would make the priority |delta|^(2 alpha)."""
+    sample.set("td_error", sample.get("td_error").sqrt())
+    replay_buffer.update_tensordict_priority(sample)

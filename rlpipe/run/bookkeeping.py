@@ -1,7 +1,7 @@
-"""Pieces every frame-collecting training loop shares (DQN, REINFORCE, A2C/PPO): episode
-returns on the training env, the evaluation env, and the bookkeeping between two batches (log,
-evaluate, checkpoint, stop) and at the end (final checkpoint, evaluation with videos, summary).
-The learning stays in each algorithm's loop (collect, update), readable top to bottom.
+"""Pieces every frame-collecting training loop shares (DQN, REINFORCE, A2C/PPO): the bookkeeping
+between two batches (log, validate, checkpoint, stop) and at the end (final checkpoint, the test
+evaluation of the delivered policy with videos, summary), and the non-finite checks. The learning
+stays in each algorithm's loop (collect, update), readable top to bottom.
 """
 
 from __future__ import annotations
@@ -15,7 +15,8 @@ from torchrl.envs import EnvBase
 
 from rlpipe.config import RlpipeError
 
-from .evaluate import recorded_episodes, run_episodes
+from . import worlds
+from .protocol import Protocol
 
 
 class NonFiniteError(RlpipeError):
@@ -75,50 +76,46 @@ class Schedule:
         return True
 
 
-def final_evaluation(session, actor, eval_env, frames: int) -> dict:
-    """The final greedy evaluation, with videos of its first episodes where the env renders
-    (saved in the run's videos/ and logged to W&B); returns its eval/* summary, with
-    ``video/skipped`` naming the cause where videos were asked for and could not be made."""
-    cfg = session.cfg
-    with session.evaluating():
-        final = recorded_episodes(
-            eval_env, actor, cfg.eval.episodes, cfg.eval.video_episodes, session.run.videos, "final"
-        )
-    for i, path in enumerate(final.videos):
-        session.tracker.wandb.log_video(f"eval/video_{i}", str(path), frames)
-    skipped = {"video/skipped": final.skipped} if final.skipped else {}
-    return {**final.stats.summary(), **skipped}
-
-
 class Bookkeeping:
     """What a loop does after each collected batch besides learning: a row of training
-    statistics every ``logger.every_frames``, a greedy evaluation every ``eval.every_frames``
-    (with ``reference`` figures beside it), a checkpoint every ``checkpoint.every_frames``; and
-    whether to stop (the goal met with ``eval.stop_at_goal``, a signal, ``total_frames``).
+    statistics every ``logger.every_frames``, a validation every ``eval.every_frames`` (with
+    ``reference`` figures beside it; the best checkpoint and confirmed goals follow from it,
+    protocol.py), a checkpoint every ``checkpoint.every_frames``; and whether to stop (the goal
+    confirmed with ``eval.stop_at_goal``, a signal, ``total_frames``).
 
     ``progress`` is the loop's own counter dict ("frames", "episodes", "updates", ...), read
-    when logging; ``state(frames)`` builds the checkpoint.
+    when logging; ``state(frames)`` builds the checkpoint, to which the generators of
+    ``train_env`` (the learner's own training worlds; None when workers collect) are added, so
+    that a resumed run continues their episode stream.
     """
 
     def __init__(
         self,
         session,
         actor,
-        eval_env: EnvBase,
         window,
         progress: dict,
         state: Callable[[int], dict],
+        train_env: EnvBase | None = None,
         reference: dict | None = None,
     ):
-        self.session, self.actor, self.eval_env = session, actor, eval_env
-        self.window, self.progress, self.state = window, progress, state
+        self.session, self.actor = session, actor
+        self.window, self.progress, self.train_env = window, progress, train_env
+        self._state = state
         self.reference = reference or {}
+        self.protocol = Protocol(session, self.state)
         self.schedule = Schedule(session.cfg, progress["frames"])
         self.tick, self.tick_frames = time.perf_counter(), progress["frames"]
-        self.reached = False
+        self.validated_at: int | None = None
+
+    def state(self, frames: int) -> dict:
+        saved = self._state(frames)
+        if self.train_env is not None:
+            saved["env_generators"] = worlds.generator_states(self.train_env)
+        return saved
 
     def after_batch(self, frames: int, metrics: dict | None = None) -> bool:
-        """Log, evaluate and checkpoint where due (``metrics`` join the log row); True when
+        """Log, validate and checkpoint where due (``metrics`` join the log row); True when
         the loop should stop."""
         session, cfg = self.session, self.session.cfg
         if self.schedule.due("log", frames):
@@ -130,36 +127,40 @@ class Bookkeeping:
                 "train/episodes": self.progress["episodes"],
                 "time/fps": (frames - self.tick_frames) / (now - self.tick),
             }
-            self.reached |= session.log(row, frames)
+            solved = session.log(row, frames)
             self.tick, self.tick_frames = now, frames
+            if solved and not self.protocol.confirmed:  # the lab's criterion: confirm it
+                self.protocol.confirm(self.actor, frames, self._extra())
         if self.schedule.due("eval", frames):
-            with session.evaluating():
-                stats = run_episodes(self.eval_env, self.actor, cfg.eval.episodes)
-            row = {**stats.summary(), **self.reference, "train/episodes": self.progress["episodes"]}
-            self.reached |= session.record_eval(row, frames)  # train/episodes: goal/episodes
+            self.validate(frames)
         if self.schedule.due("save", frames):
             session.save(frames, self.state(frames))
-        if (self.reached and cfg.eval.stop_at_goal) or session.stop_requested():
+        if (self.protocol.confirmed and cfg.eval.stop_at_goal) or session.stop_requested():
             return True
         return frames >= cfg.collector.total_frames
 
+    def validate(self, frames: int) -> None:
+        self.protocol.validate(self.actor, frames, {**self.reference, **self._extra()})
+        self.validated_at = frames
+
+    def _extra(self) -> dict:
+        return {"train/episodes": self.progress["episodes"]}  # for goal/episodes
+
     def finish(self, frames: int, extra: dict | None = None) -> dict:
-        """The final checkpoint and evaluation; returns the run's summary (``extra`` and the
-        reference figures included); its scalar eval/* figures are logged at ``frames`` as
-        final/* (Session.record_eval)."""
+        """The final checkpoint, a validation of the final policy (it may be the best), and
+        the test evaluation of the delivered policy; returns the run's summary (``extra`` and
+        the reference figures included)."""
         session = self.session
         session.save(frames, self.state(frames))
-        summary = {
-            **final_evaluation(session, self.actor, self.eval_env, frames),
+        if self.validated_at != frames and not session.stop_requested():
+            self.validate(frames)
+        algorithm, cfg = session.algorithm, session.cfg
+        final = self.protocol.final(frames, lambda state, env: algorithm.policy(cfg, state, env))
+        return {
+            **final,
             **self.reference,
             "train/frames": frames,
             "train/updates": self.progress["updates"],
             "train/episodes": self.progress["episodes"],
             **(extra or {}),
         }
-        figures = {k: v for k, v in summary.items() if k.startswith("eval/")}
-        scalars = {k: v for k, v in figures.items() if not isinstance(v, list)}
-        session.record_eval(
-            {**scalars, "train/episodes": self.progress["episodes"]}, frames, final=True
-        )
-        return summary

@@ -1,13 +1,28 @@
 """Checkpoints: one file per save in <run_dir>/checkpoints/, written atomically.
 
+Three kinds, by file name:
+
+    step_<frames>.pt        the rotation a resume continues from (the newest checkpoint.keep)
+    best_<frames>.pt        the one with the best validation score so far (one file)
+    confirmed_<frames>.pt   the policy whose goal was confirmed on held-out episodes (one file)
+
+The *delivered* policy, what the final evaluation, `rlpipe eval`, the report and the videos use,
+is the confirmed one, else the best, else the newest (``delivered``). TorchRL's
+``CheckpointRotation`` keeps a best checkpoint too, but in its own directory-and-manifest format;
+rlpipe's checkpoints stay single torch.save files written atomically (the fault tests rely on
+it), and this rotation keeps the best beside the newest in the same way.
+
 A checkpoint is a dict saved with torch.save:
 
     format          CHECKPOINT_FORMAT (bumped when the layout changes)
     experiment      the experiment that wrote it (a resume from another one is refused)
+    kind            "step", "best" or "confirmed"
     frames          environment frames collected when it was taken
     time_s          training wall-clock seconds so far
     rng             Python, NumPy and torch generator states
-    state           the algorithm's own state (networks, optimizer, epsilon, replay buffer, ...)
+    score           best and confirmed: the validation (or confirmation) figures behind it
+    state           the algorithm's own state (networks, optimizer, epsilon, replay buffer, the
+                    training worlds' generators, ...)
 """
 
 from __future__ import annotations
@@ -28,8 +43,10 @@ from rlpipe.config import RlpipeError
 
 from .fileio import atomic_open
 
-CHECKPOINT_FORMAT = 1
-_NAME = re.compile(r"step_(\d+)\.pt$")
+CHECKPOINT_FORMAT = 2
+KINDS = ("step", "best", "confirmed")
+_NAMES = {kind: re.compile(rf"{kind}_(\d+)\.pt$") for kind in KINDS}
+_NAME = _NAMES["step"]
 
 
 def rng_state() -> dict[str, Any]:
@@ -47,17 +64,27 @@ def set_rng_state(state: dict[str, Any]) -> None:
 
 
 def save(
-    folder: Path, experiment: str, frames: int, time_s: float, state: dict[str, Any], keep: int
+    folder: Path,
+    experiment: str,
+    frames: int,
+    time_s: float,
+    state: dict[str, Any],
+    keep: int,
+    kind: str = "step",
+    score: dict[str, Any] | None = None,
 ) -> Path:
-    """Write checkpoints/step_<frames>.pt atomically and keep the newest ``keep`` files."""
+    """Write checkpoints/<kind>_<frames>.pt atomically; keep the newest ``keep`` step files, and
+    one file of each other kind (the new one)."""
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"step_{frames:012d}.pt"
+    path = folder / f"{kind}_{frames:012d}.pt"
     payload = {
         "format": CHECKPOINT_FORMAT,
         "experiment": experiment,
+        "kind": kind,
         "frames": frames,
         "time_s": time_s,
         "rng": rng_state(),
+        "score": score,
         "state": state,
     }
     with atomic_open(path, "wb") as handle:
@@ -68,7 +95,8 @@ def save(
             if writer.error is None:
                 raise
             raise writer.error from None  # atomic_open turns it into one clear line
-    for old in list_checkpoints(folder)[:-keep]:
+    kept = list_checkpoints(folder, kind)
+    for old in kept[:-keep] if kind == "step" else [p for p in kept if p != path]:
         old.unlink(missing_ok=True)
     return path
 
@@ -93,7 +121,7 @@ class _Writer:
 
 def remove_partial_writes(folder: Path) -> list[Path]:
     """Delete the temporary files of writes a kill interrupted (never a complete checkpoint)."""
-    stale = [p for p in folder.glob(".step_*.pt.*.tmp")] if folder.is_dir() else []
+    stale = [p for k in KINDS for p in folder.glob(f".{k}_*.pt.*.tmp")] if folder.is_dir() else []
     for path in stale:
         path.unlink(missing_ok=True)
     return stale
@@ -116,17 +144,51 @@ def restoring(path: Path | None) -> Iterator[None]:
         ) from None
 
 
-def list_checkpoints(folder: Path) -> list[Path]:
-    """Checkpoint files, oldest first (temporary files of an interrupted write are ignored)."""
+def list_checkpoints(folder: Path, kind: str = "step") -> list[Path]:
+    """Checkpoint files of ``kind``, oldest first (temporary files of an interrupted write are
+    ignored)."""
     if not folder.is_dir():
         return []
-    found = [p for p in folder.iterdir() if _NAME.match(p.name)]
-    return sorted(found, key=lambda p: int(_NAME.match(p.name).group(1)))
+    name = _NAMES[kind]
+    found = [p for p in folder.iterdir() if name.match(p.name)]
+    return sorted(found, key=lambda p: int(name.match(p.name).group(1)))
 
 
-def latest(folder: Path) -> Path | None:
-    found = list_checkpoints(folder)
+def latest(folder: Path, kind: str = "step") -> Path | None:
+    """The newest checkpoint of ``kind`` (step: what a resume continues from)."""
+    found = list_checkpoints(folder, kind)
     return found[-1] if found else None
+
+
+def delivered(folder: Path) -> Path | None:
+    """The delivered policy's checkpoint: the confirmed one, else the best, else the newest."""
+    return latest(folder, "confirmed") or latest(folder, "best") or latest(folder)
+
+
+CHOICES = ("delivered", "latest", "best", "confirmed")
+"""What `checkpoint=...` may name besides a frame count."""
+
+
+def chosen(folder: Path, choice: str = "delivered") -> Path | None:
+    """The checkpoint ``choice`` names: delivered, latest, best, confirmed, or the step file
+    of that many frames."""
+    if choice == "delivered":
+        return delivered(folder)
+    if choice in ("latest", "best", "confirmed"):
+        return latest(folder, "step" if choice == "latest" else choice)
+    if choice.isdigit():
+        return next(
+            (
+                path
+                for kind in KINDS
+                for path in list_checkpoints(folder, kind)
+                if int(_NAMES[kind].match(path.name).group(1)) == int(choice)
+            ),
+            None,
+        )
+    raise RlpipeError(
+        f"checkpoint={choice!r} is not allowed; allowed: {', '.join(CHOICES)} or a frame count"
+    )
 
 
 def load(path: Path, experiment: str | None = None) -> dict[str, Any]:

@@ -19,7 +19,12 @@ def closing_lines(composed, summary: dict[str, Any], run_dir: str) -> list[str]:
         lines.append(f"  interrupted by {summary['run/interrupted_by']}: resume with "
                      f"rlpipe train resume={run_dir}")  # fmt: skip
     if "eval/mean_return" in summary:
-        lines.append("  final evaluation: " + _evaluation(summary))
+        delivered = ""
+        if "delivered/kind" in summary:
+            frames = int(summary["delivered/frames"])
+            delivered = f" of the delivered policy ({summary['delivered/kind']} checkpoint, "
+            delivered += f"{frames:,} frames)"
+        lines.append(f"  final evaluation on test episodes{delivered}: " + _evaluation(summary))
     goal = _goal(cfg, summary)
     if goal:
         lines.append("  goal: " + goal)
@@ -64,7 +69,15 @@ def _goal(cfg, s: dict[str, Any]) -> str | None:
         return None
     what = " and ".join(wanted)
     if "goal/frames" in s:
-        return f"{what}: met at {int(s['goal/frames']):,} frames"
+        tries = int(s.get("goal/confirmations", 1))
+        held_out = int(s.get("goal/confirm_episodes", 0))
+        return (
+            f"{what}: confirmed at {int(s['goal/frames']):,} frames on {held_out} held-out "
+            f"episodes ({tries} confirmation{'s' if tries > 1 else ''} tried)"
+        )
+    crossing = s.get("first_crossing/frames")
+    if crossing is not None:
+        return f"{what}: not confirmed (first met by a validation at {int(crossing):,} frames)"
     return f"{what}: not met"
 
 

@@ -46,8 +46,15 @@ class Algorithm:
 class Session:
     """Config, run folder, tracker, checkpoints, timing and stop requests of one run."""
 
-    def __init__(self, composed: Composed, run: RunFolder, resume: dict[str, Any] | None = None):
+    def __init__(
+        self,
+        composed: Composed,
+        run: RunFolder,
+        algorithm: Algorithm,
+        resume: dict[str, Any] | None = None,
+    ):
         self.composed, self.cfg, self.run = composed, composed.cfg, run
+        self.algorithm = algorithm
         self.experiment = composed.experiment
         self.resume_state: dict[str, Any] | None = resume["state"] if resume else None
         self.start_frames = resume["frames"] if resume else 0
@@ -55,8 +62,13 @@ class Session:
         self._time_offset = resume["time_s"] if resume else 0.0
         self._t0 = time.perf_counter()
         self.signal: int | None = None
-        self.goal: dict[str, float] = dict(resume["state"].get("goal", {})) if resume else {}
-        self.eval_seconds: float = resume["state"].get("eval_seconds", 0.0) if resume else 0.0
+        saved = resume["state"] if resume else {}
+        self.goal: dict[str, float] = dict(saved.get("goal", {}))
+        """goal/*: when and how the goal was confirmed (empty until it is)."""
+        self.first_crossing: dict[str, float] = dict(saved.get("first_crossing", {}))
+        """Diagnostics: the first validation that met the goal, confirmations tried, the lab's
+        "solved" criterion."""
+        self.eval_seconds: float = saved.get("eval_seconds", 0.0)
         self.goal_return: float | None = self.cfg.eval.goal_return
         """The goal's mean return; an algorithm may set it from a reference it measures
         (eval.goal_fraction)."""
@@ -104,47 +116,47 @@ class Session:
 
     # ------------------------------------------------------------ reporting
     def log(self, metrics: dict[str, float], frames: int) -> bool:
-        """Record metrics at ``frames``; True if they meet a training-return goal."""
+        """Record metrics at ``frames``; True if the mean return of the last 100 training
+        episodes meets the goal where that is the criterion (eval.goal_on=train_last_100: the
+        lecture lab's "solved"; its policy is then confirmed on held-out episodes)."""
         self.tracker.log(metrics, frames)
         self.tracker.progress(frames)
-        if self.cfg.eval.goal_on == "train_last_100":
-            return self._check_goal(metrics, frames, "train/return_last_100")
-        return False
-
-    def record_eval(self, summary: dict[str, float], frames: int, final: bool = False) -> bool:
-        """Log an evaluation; True if it meets the evaluation goal. ``final``: the run's final
-        evaluation, logged as final/* so that it never overwrites an evaluation logged at the
-        same step (the one that met the goal, say); it counts for the goal all the same."""
-        logged = {("final/" + k.removeprefix("eval/") if final and k.startswith("eval/") else k): v
-                  for k, v in summary.items()}  # fmt: skip
-        self.log({**logged, "time/elapsed_s": self.elapsed()}, frames)
-        if self.cfg.eval.goal_on == "eval":
-            return self._check_goal(summary, frames, "eval/mean_return")
-        return False
-
-    def _check_goal(self, metrics: dict[str, float], frames: int, key: str) -> bool:
-        ev = self.cfg.eval
-        goal_return = self.goal_return
-        if (goal_return is None and ev.goal_success_rate is None) or key not in metrics:
+        ev, key = self.cfg.eval, "train/return_last_100"
+        if ev.goal_on != "train_last_100" or self.goal_return is None or key not in metrics:
             return False
-        met = goal_return is None or metrics[key] >= goal_return
-        if ev.goal_success_rate is not None:
-            rate = metrics.get(key.split("/")[0] + "/success_rate")
-            met = met and rate is not None and rate >= ev.goal_success_rate
-        if met and "goal/frames" not in self.goal:
-            self.goal = {
-                "goal/frames": frames,
-                "goal/seconds": self.elapsed(),
-                "goal/train_seconds": self.elapsed() - self.eval_seconds,
-            }
-            if "train/episodes" in metrics:
-                self.goal["goal/episodes"] = metrics["train/episodes"]
-        return met
+        solved = metrics[key] >= self.goal_return
+        if solved and "solved/frames" not in self.first_crossing:
+            self.first_crossing["solved/frames"] = frames
+            self.first_crossing["solved/episodes"] = metrics.get("train/episodes")
+        return solved
 
-    def save(self, frames: int, state: dict[str, Any]) -> None:
-        """Checkpoint the algorithm's state at ``frames`` (metrics so far are flushed first)."""
+    def record(self, figures: dict[str, float], frames: int, prefix: str | None = None) -> None:
+        """Log evaluation figures at ``frames``; ``prefix`` renames their eval/* keys (final/*
+        for the test evaluation, so that it never overwrites a validation logged at the same
+        step)."""
+        if prefix is not None:
+            figures = {
+                (prefix + "/" + k.removeprefix("eval/") if k.startswith("eval/") else k): v
+                for k, v in figures.items()
+            }
+        self.log({**figures, "time/elapsed_s": self.elapsed()}, frames)
+
+    def save(
+        self,
+        frames: int,
+        state: dict[str, Any],
+        kind: str = "step",
+        score: dict[str, Any] | None = None,
+    ) -> None:
+        """Checkpoint the algorithm's state at ``frames`` as ``kind`` (step, best, confirmed;
+        checkpoint.py); the metrics so far are flushed first."""
         self.tracker.flush()
-        state = {**state, "goal": self.goal, "eval_seconds": self.eval_seconds}
+        state = {
+            **state,
+            "goal": self.goal,
+            "first_crossing": self.first_crossing,
+            "eval_seconds": self.eval_seconds,
+        }
         checkpoint.save(
             self.run.checkpoints,
             self.experiment,
@@ -152,6 +164,8 @@ class Session:
             self.elapsed(),
             state,
             keep=self.cfg.checkpoint.keep,
+            kind=kind,
+            score=score,
         )
 
 
@@ -169,7 +183,7 @@ def train(composed: Composed, algorithm: Algorithm) -> int:
     else:
         run, payload = RunFolder.create(composed), None
     with run.discard_on_error() if not resume_dir else contextlib.nullcontext():
-        session = Session(composed, run, payload)
+        session = Session(composed, run, algorithm, payload)
     handlers = {s: signal.signal(s, session._on_signal) for s in EXIT_CODES}
     try:
         # A run that fails before it has logged or saved anything leaves no folder behind.
@@ -189,7 +203,8 @@ def train(composed: Composed, algorithm: Algorithm) -> int:
     finally:
         for s, h in handlers.items():
             signal.signal(s, h)
-    summary = {**result, **session.goal, "time/total_s": session.elapsed()}
+    summary = {**result, **session.first_crossing, **session.goal}
+    summary["time/total_s"] = session.elapsed()
     if session.signal is not None:
         summary["run/interrupted_by"] = signal.Signals(session.signal).name
     run.write_summary(summary)

@@ -1,14 +1,12 @@
-"""Intervals beside every figure: a Wilson 95% interval for a rate, a bootstrap 95% interval for
-a mean return (SciPy's ``bootstrap``), and, across seeds, rliable's interquartile mean with its
-stratified bootstrap interval (Agarwal et al. 2021).
+"""Intervals beside every evaluation figure: a Wilson 95% interval for a rate, a bootstrap 95%
+interval for a mean return (SciPy's ``bootstrap``). Across seeds: rlpipe.analysis.seeds.
 
-The bootstraps draw from a fixed seed: the same episodes give the same interval.
+The bootstrap draws from a fixed seed: the same episodes give the same interval.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -48,25 +46,6 @@ def mean_interval(values: Sequence[float]) -> tuple[float, float]:
         vectorized=True,
     )
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
-
-
-def iqm_interval(scores: Sequence[float]) -> tuple[float, float, float]:
-    """(IQM, low, high) of per-seed scores: rliable's interquartile mean with its stratified
-    bootstrap 95% interval (one task, runs as the seeds)."""
-    from rliable import library as rly
-    from rliable import metrics
-
-    table = {"runs": np.asarray(scores, dtype=float).reshape(-1, 1)}
-    with warnings.catch_warnings():  # arch, under rliable, announces a change of its RNG API
-        warnings.simplefilter("ignore", FutureWarning)
-        point, interval = rly.get_interval_estimates(
-            table,
-            lambda x: np.array([metrics.aggregate_iqm(x)]),
-            reps=BOOTSTRAP_RESAMPLES,
-            confidence_interval_size=CONFIDENCE,
-            random_state=np.random.RandomState(BOOTSTRAP_SEED),  # noqa: NPY002 - rliable's API
-        )
-    return float(point["runs"][0]), float(interval["runs"][0, 0]), float(interval["runs"][1, 0])
 
 
 def format_rate(successes: int, trials: int) -> str:

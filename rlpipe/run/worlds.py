@@ -1,19 +1,27 @@
 """The worlds of a run: ``ENVS``, the one place that maps ``env.name`` to a factory of batched
-TorchRL envs (tests are parametrized over it), and the training and evaluation envs a run
-builds from them."""
+TorchRL envs (tests are parametrized over it), and the envs a run builds from them, each seeded
+from its own stream (seeding.py): training worlds, validation, confirmation and test episodes.
+
+Every factory takes a ``numpy.random.SeedSequence`` (or an int, or None) and gives member ``i``
+of the batch its own stream spawned from it (the MuJoCo and finite worlds do so themselves;
+Gymnasium envs get one integer seed per copy). ``generator_states`` and
+``set_generator_states`` save and restore the worlds' generators, so that a resumed run
+continues the training episode stream instead of replaying it.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from typing import Any
 
-from torchrl.envs import EnvBase, RewardSum, StepCounter, TransformedEnv
+import numpy as np
+from torchrl.envs import EnvBase, GymWrapper, RewardSum, StepCounter, TransformedEnv
 
 from rlpipe.config import ConfigError
 from rlpipe.envs import CartoonWalker, GridWorld, LanderEnv, MarsRover
+from rlpipe.envs.seeding import Seed, int_seeds
 
-EVAL_SEED_OFFSET = 10_000
-"""Evaluation envs draw from seed + this, apart from the training envs' streams."""
+from .seeding import stream
 
 
 # ---------------------------------------------------------------- environments
@@ -35,12 +43,12 @@ def finite_world(env_cfg):
         ) from None
 
 
-def _finite_env(env_cfg, num_envs: int, seed: int | None) -> EnvBase:
+def _finite_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
     env = finite_world(env_cfg).torchrl_env(num_envs, env_cfg.observation, seed=seed)
     return TransformedEnv(env, StepCounter(max_steps=env_cfg.max_steps))
 
 
-def _lander_env(env_cfg, num_envs: int, seed: int | None) -> EnvBase:
+def _lander_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
     options = dict(env_cfg.options)
     if env_cfg.max_steps is not None:
         options["max_steps"] = env_cfg.max_steps
@@ -56,26 +64,34 @@ def _lander_env(env_cfg, num_envs: int, seed: int | None) -> EnvBase:
         raise ConfigError("env.options", dict(env_cfg.options), str(err), "is refused") from None
 
 
-def _gym_env(env_cfg, num_envs: int, seed: int | None) -> EnvBase:
-    """TorchRL's GymEnv; several copies as a synchronous Gymnasium vector env in this process
-    (GymEnv's own num_envs uses AsyncVectorEnv subprocesses: 4,000 vs 12,500 frames/s for
-    LunarLander-v3 on 2 cores, measured)."""
+def _gym_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
+    """A Gymnasium env through TorchRL's GymWrapper; several copies as a synchronous Gymnasium
+    vector env in this process (GymEnv's own num_envs uses AsyncVectorEnv subprocesses: 4,000
+    vs 12,500 frames/s for LunarLander-v3 on 2 cores, measured). Copy ``i`` is seeded with an
+    integer from stream ``i`` of ``seed`` (Gymnasium's vector env would seed copy i with s + i)."""
     import gymnasium as gym
-    from torchrl.envs import GymEnv, GymWrapper
 
     if num_envs > 1:
-        vector = gym.vector.SyncVectorEnv(
+        env = gym.vector.SyncVectorEnv(
             [lambda: gym.make(env_cfg.id, **env_cfg.kwargs)] * num_envs,
             autoreset_mode=gym.vector.AutoresetMode.DISABLED,
         )
-        env = GymWrapper(vector, categorical_action_encoding=True)
     else:
-        env = GymEnv(env_cfg.id, categorical_action_encoding=True, **env_cfg.kwargs)
-    if seed is not None:
-        env.set_seed(seed)
+        env = gym.make(env_cfg.id, **env_cfg.kwargs)
+    _seed_gymnasium(env, seed)
+    wrapped = GymWrapper(env, categorical_action_encoding=True)
     if env_cfg.max_steps is not None:
-        env = TransformedEnv(env, StepCounter(max_steps=env_cfg.max_steps))
-    return env
+        wrapped = TransformedEnv(wrapped, StepCounter(max_steps=env_cfg.max_steps))
+    return wrapped
+
+
+def _seed_gymnasium(env, seed: Seed) -> None:
+    """Seed a Gymnasium env or vector env, one integer per copy (its next resets continue)."""
+    if seed is None:
+        return
+    copies = getattr(env, "num_envs", 1)
+    seeds = int_seeds(seed, copies)
+    env.reset(seed=seeds if hasattr(env, "num_envs") else seeds[0])
 
 
 ENVS: dict[str, Callable[[Any, int, int | None], EnvBase]] = {
@@ -88,7 +104,7 @@ ENVS: dict[str, Callable[[Any, int, int | None], EnvBase]] = {
 FINITE_ENVS = ("mars_rover", "grid_world", "cartoon_walker")
 
 
-def make_env(env_cfg, num_envs: int | None = None, seed: int | None = None) -> EnvBase:
+def make_env(env_cfg, num_envs: int | None = None, seed: Seed = None) -> EnvBase:
     """A batched TorchRL env for ``env_cfg`` (num_envs defaults to the config's)."""
     return ENVS[env_cfg.name](env_cfg, num_envs or env_cfg.num_envs, seed)
 
@@ -101,10 +117,60 @@ def with_episode_returns(env: EnvBase) -> TransformedEnv:
     return TransformedEnv(env, RewardSum())
 
 
-def evaluation_env(cfg) -> EnvBase:
-    """The greedy evaluation's env: its own seed stream, as many copies as episodes allow."""
-    return make_env(
-        cfg.env,
-        num_envs=min(cfg.eval.num_envs, cfg.eval.episodes),
-        seed=cfg.seed + EVAL_SEED_OFFSET,
-    )
+def training_env(cfg, worker: int = 0, resumes: int = 0) -> TransformedEnv:
+    """The training worlds of collection worker ``worker`` (0: the learner's own), with episode
+    returns. ``resumes``: a worker in another process after the run's n-th resume starts a new
+    stream (the learner's own env instead has its generators restored from the checkpoint)."""
+    key = (worker, resumes) if resumes else (worker,)
+    return with_episode_returns(make_env(cfg.env, seed=stream(cfg.seed, "train", *key)))
+
+
+def restore_generators(env: EnvBase, saved: dict[str, Any] | None) -> None:
+    """On resume: the training worlds continue the episode stream of the checkpoint ``saved``
+    (where the learner's own env collected; workers in other processes start new streams)."""
+    if saved and saved.get("env_generators") is not None:
+        set_generator_states(env, saved["env_generators"])
+
+
+def episodes_env(cfg, purpose: str, episodes: int, index: int | None = None) -> EnvBase:
+    """An env for ``episodes`` greedy episodes of ``purpose`` ("validation", "confirm" or
+    "test"): as many copies as eval.num_envs allows, each copy on its own stream."""
+    key = () if index is None else (index,)
+    num_envs = min(cfg.eval.num_envs, episodes)
+    return make_env(cfg.env, num_envs=num_envs, seed=stream(cfg.seed, purpose, *key))
+
+
+def reseed(env: EnvBase, seed: np.random.SeedSequence) -> None:
+    """Put ``env``'s worlds back at the start of ``seed``'s streams (the validation episodes are
+    the same at every evaluation)."""
+    base = env.base_env if isinstance(env, TransformedEnv) else env
+    if isinstance(base, GymWrapper):
+        _seed_gymnasium(base._env, seed)
+    else:
+        base.set_seed(seed, static_seed=True)
+
+
+def _gymnasium_generators(base: GymWrapper) -> list[np.random.Generator]:
+    gym_env = base._env
+    copies = getattr(gym_env, "envs", [gym_env])
+    return [copy.unwrapped.np_random for copy in copies]
+
+
+def generator_states(env: EnvBase) -> list[dict[str, Any]]:
+    """The states of the generators ``env``'s worlds draw from (a checkpoint keeps them)."""
+    base = env.base_env if isinstance(env, TransformedEnv) else env
+    if isinstance(base, GymWrapper):
+        return [g.bit_generator.state for g in _gymnasium_generators(base)]
+    return base.generator_states()
+
+
+def set_generator_states(env: EnvBase, states: list[dict[str, Any]]) -> None:
+    base = env.base_env if isinstance(env, TransformedEnv) else env
+    if isinstance(base, GymWrapper):
+        generators = _gymnasium_generators(base)
+        if len(states) != len(generators):
+            raise ValueError(f"{len(states)} generator states for {len(generators)} worlds")
+        for generator, state in zip(generators, states):
+            generator.bit_generator.state = state
+        return
+    base.set_generator_states(states)

@@ -4,10 +4,10 @@ actors (``collector.workers``, ``collector.backend``), and the learner's weights
 With workers=1 and backend local, ``collector`` builds one Collector in the learner's process.
 Otherwise ``remote_collector`` has TorchRL build it: ``Collector(...,
 num_collectors=K, sync=...)`` dispatches to ``MultiSyncCollector`` / ``MultiAsyncCollector``
-(backend local, K processes) or to ``RayCollector`` (backend ray, K Ray actors). Each worker steps
-its own batched env (``env.num_envs`` worlds, seed + i * WORKER_SEED_STRIDE) with its own copy of
-the policy, which the learner's steps reach only when ``WeightSync`` pushes them (every
-``collector.sync_every_batches`` batches).
+(backend local, K processes) or to ``RayCollector`` (backend ray, K Ray actors). Each worker
+steps its own batched env (``env.num_envs`` worlds on stream (seed, "train", i), run.seeding)
+with its own copy of the policy, which the learner's steps reach only when ``WeightSync``
+pushes them (every ``collector.sync_every_batches`` batches).
 
 The copy matters. For local processes TorchRL 0.15's default weight scheme shares the learner's
 own parameters with the workers (``SharedMemWeightSyncScheme(atomic=False)``): every optimizer
@@ -29,11 +29,8 @@ from torchrl.envs import EnvBase
 from torchrl.weight_update import SharedMemWeightSyncScheme
 
 from rlpipe.config import RlpipeError
-from rlpipe.run.worlds import make_env, with_episode_returns
+from rlpipe.run.worlds import training_env
 
-WORKER_SEED_STRIDE = 100_000
-"""Worker i's env is seeded seed + i * this: worker 0 steps the workers=1 run's worlds, and
-no worker meets the evaluation env's seed + 10000 (run.worlds.EVAL_SEED_OFFSET) of the same run."""
 LOCAL_RAY_OBJECT_STORE = 256 * 2**20
 """Object store of a Ray instance started for a run or a sweep: batches of a few thousand
 frames and a policy of ~20k parameters need little; Ray's default takes 30% of the memory."""
@@ -73,25 +70,24 @@ def ray_init_config(address: str | None, min_cpus: int = 1) -> dict:
     }
 
 
-def worker_seeds(seed: int, workers: int) -> list[int]:
-    return [seed + i * WORKER_SEED_STRIDE for i in range(workers)]
-
-
 class WorkerEnv:
-    """The training env of one worker, built inside it (a picklable env factory)."""
+    """The training env of worker ``worker``, built inside it (a picklable env factory): stream
+    (seed, "train", worker), or a fresh one after the run's ``resumes``-th resume."""
 
-    def __init__(self, env_cfg, seed: int):
-        self.env_cfg, self.seed = env_cfg, seed
+    def __init__(self, cfg, worker: int, resumes: int):
+        self.cfg, self.worker, self.resumes = cfg, worker, resumes
 
     def __call__(self):
-        return with_episode_returns(make_env(self.env_cfg, seed=self.seed))
+        return training_env(self.cfg, self.worker, self.resumes)
 
 
-def remote_collector(cfg, policy: nn.Module, total_frames: int, init_random_frames: int, postproc):
+def remote_collector(
+    cfg, policy: nn.Module, total_frames: int, init_random_frames: int, resumes: int
+):
     """K workers' collector (local processes or Ray actors) for ``total_frames`` more frames,
     started with the learner's current weights."""
     c = cfg.collector
-    envs = [WorkerEnv(cfg.env, seed) for seed in worker_seeds(cfg.seed, c.workers)]
+    envs = [WorkerEnv(cfg, k, resumes) for k in range(c.workers)]
     common = {
         "frames_per_batch": c.frames_per_batch,
         "total_frames": total_frames,
@@ -99,8 +95,7 @@ def remote_collector(cfg, policy: nn.Module, total_frames: int, init_random_fram
         "sync": c.sync,
     }
     if c.backend == "ray":
-        # RayCollector gives each worker init_random_frames / K itself; each worker computes
-        # the n-step returns of its own rollouts (its batch is [num_envs, time]).
+        # RayCollector gives each worker init_random_frames / K itself.
         built = Collector(
             envs,
             policy,
@@ -109,10 +104,7 @@ def remote_collector(cfg, policy: nn.Module, total_frames: int, init_random_fram
             backend_options={
                 "ray_init_config": ray_init_config(c.ray_address, c.workers),
                 "remote_configs": dict(RAY_ACTOR_RESOURCES),
-                "collector_kwargs": {
-                    "postproc": postproc,
-                    "auto_register_policy_transforms": False,
-                },
+                "collector_kwargs": {"auto_register_policy_transforms": False},
             },
             **common,
         )
@@ -123,7 +115,6 @@ def remote_collector(cfg, policy: nn.Module, total_frames: int, init_random_fram
             policy,
             init_random_frames=math.ceil(init_random_frames / c.workers),
             weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)},
-            postproc=postproc,
             cat_results=0 if c.sync else None,  # sync: [K * num_envs, time], rows stay put
             auto_register_policy_transforms=False,
             **common,
@@ -158,29 +149,22 @@ rlpipe splits or samples by trajectory, and updating them costs a pass over the 
 flags every step; bench.bench_lander_env measures the Collector with these options)."""
 
 
-def collector(
-    cfg,
-    env: EnvBase,
-    policy: nn.Module,
-    start_frames: int,
-    postproc: nn.Module | None = None,
-) -> BaseCollector:
-    """A Collector for the frames still to collect (a resumed run continues the count): in this
-    process on ``env`` (collector.workers=1, backend local), else on K workers' own envs
-    (remote_collector: local processes or Ray actors); ``postproc`` runs on every batch where it
-    is collected."""
-    c = cfg.collector
+def collector(cfg, env: EnvBase, policy: nn.Module, progress: dict) -> BaseCollector:
+    """A Collector for the frames still to collect (``progress["frames"]``: a resumed run
+    continues the count): in this process on ``env`` (collector.workers=1, backend local), else
+    on K workers' own envs (remote_collector: local processes or Ray actors)."""
+    c, start_frames = cfg.collector, progress["frames"]
     remaining = max(c.total_frames - start_frames, c.frames_per_batch)
     init_random_frames = max(c.init_random_frames - start_frames, 0)
     if c.remote:
-        return remote_collector(cfg, policy, remaining, init_random_frames, postproc)
+        resumes = progress.get("resumes", 0)
+        return remote_collector(cfg, policy, remaining, init_random_frames, resumes)
     return Collector(
         env,
         policy,
         frames_per_batch=c.frames_per_batch,
         total_frames=remaining,
         init_random_frames=init_random_frames,
-        postproc=postproc,
         auto_register_policy_transforms=False,
         **IN_PROCESS_COLLECTOR_OPTIONS,
     )

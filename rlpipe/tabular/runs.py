@@ -14,6 +14,8 @@ from tensordict import TensorDictBase
 
 from rlpipe.run import worlds
 from rlpipe.run.evaluate import run_episodes
+from rlpipe.run.protocol import Protocol
+from rlpipe.run.seeding import stream
 from rlpipe.run.session import Algorithm
 
 from . import dp, learners
@@ -55,13 +57,6 @@ def solve(cfg, mdp) -> dp.TabularResult:
     return solver(mdp, a.gamma, tol=a.tol, max_iterations=a.max_iterations)
 
 
-def evaluate(cfg, table, seed_offset: int = worlds.EVAL_SEED_OFFSET) -> dict[str, float]:
-    env = worlds.make_env(
-        cfg.env, num_envs=min(cfg.eval.num_envs, cfg.eval.episodes), seed=cfg.seed + seed_offset
-    )
-    return run_episodes(env, TablePolicy(table), cfg.eval.episodes).summary()
-
-
 def train_dp(session) -> dict:
     cfg = session.cfg
     mdp = worlds.finite_world(cfg.env)
@@ -69,15 +64,17 @@ def train_dp(session) -> dict:
     for sweep, delta in enumerate(result.deltas, start=1):
         session.log({"train/delta": delta}, sweep)
     table = _dp_policy_table(cfg, mdp, result)
-    figures = evaluate(cfg, table)
-    session.record_eval(figures, result.iterations)
+    session.save(0, {"tables": tables(result), "policy_table": np.asarray(table).tolist()})
+    # No learning, nothing to select: the solution's policy plays the test episodes.
+    env = worlds.episodes_env(cfg, "test", cfg.eval.test_episodes)
+    figures = run_episodes(env, TablePolicy(table), cfg.eval.test_episodes).summary()
+    session.record(figures, result.iterations, prefix="final")
     summary = {
         **figures,
         "train/iterations": result.iterations,
         "train/frames": 0,
         **tables(result),
     }
-    session.save(0, {"tables": tables(result), "policy_table": np.asarray(table).tolist()})
     print(
         format_tables(
             mdp, result, title=f"{cfg.algo.name} on {cfg.env.name}, gamma={cfg.algo.gamma}"
@@ -90,50 +87,62 @@ def train_learner(session) -> dict:
     cfg = session.cfg
     mdp = worlds.finite_world(cfg.env)
     reference = learners.reference(cfg, mdp)
-    env = worlds.make_env(cfg.env, seed=cfg.seed)
+    env = worlds.make_env(cfg.env, seed=stream(cfg.seed, "train", 0))
     learner = learners.make_learner(
-        cfg.algo, mdp.n_states, mdp.n_actions, cfg.seed, reference.policy_table
+        cfg.algo, mdp.n_states, mdp.n_actions, stream(cfg.seed, "explore"), reference.policy_table
     )
     if session.resume_state is not None:
         with session.restoring():
             learner.load_state_dict(session.resume_state["learner"])
+            worlds.restore_generators(env, session.resume_state)
+
+    def state(at: int) -> dict:
+        return {"learner": learner.state_dict(), "env_generators": worlds.generator_states(env)}
+
+    protocol = Protocol(session, state)
     frames = start = session.start_frames
     next_eval = _next(frames, cfg.eval.every_frames)
     next_save = _next(frames, cfg.checkpoint.every_frames)
     steps = learner.learn(
         env, cfg.collector.total_frames, start, cfg.logger.every_frames, reference
     )
+    validated = None
     for frames, metrics in steps:
-        session.log(metrics, frames)
+        solved = session.log(metrics, frames)
+        if solved and not protocol.confirmed:
+            protocol.confirm(_greedy(cfg, learner, reference), frames)
         if frames >= next_eval:
             next_eval = _next(frames, cfg.eval.every_frames)
-            met = session.record_eval(_figures(cfg, learner, reference), frames)
-            if met and cfg.eval.stop_at_goal:
+            distance = learners.distance(learner.result(), reference, "eval")
+            validated = frames
+            confirmed = protocol.validate(_greedy(cfg, learner, reference), frames, distance)
+            if confirmed and cfg.eval.stop_at_goal:
                 break
         if session.stop_requested():
             break
         if frames >= next_save:
             next_save = _next(frames, cfg.checkpoint.every_frames)
-            session.save(frames, {"learner": learner.state_dict()})
-    session.save(frames, {"learner": learner.state_dict()})
-    figures = _figures(cfg, learner, reference)
-    session.record_eval(figures, frames)
+            session.save(frames, state(frames))
+    session.save(frames, state(frames))
+    distance = learners.distance(learner.result(), reference, "eval")
+    if validated != frames and not session.stop_requested():
+        protocol.validate(_greedy(cfg, learner, reference), frames, distance)
+    final = protocol.final(frames, lambda saved, _: learner_policy(cfg, saved, None))
     result = learner.result()
     print(
         format_tables(mdp, result, title=f"{cfg.algo.name} on {cfg.env.name} after {frames} frames")
     )
-    return {**figures, "train/frames": frames, **tables(result)}
+    return {**final, **distance, "train/frames": frames, **tables(result)}
 
 
 def _next(frames: int, every: int) -> int:
     return (frames // every + 1) * every
 
 
-def _figures(cfg, learner, reference) -> dict:
-    """Greedy evaluation in the simulator and the distance to the DP answer."""
-    result = learner.result()
-    table = reference.policy_table if cfg.algo.name == "td0" else result.policy
-    return {**evaluate(cfg, table), **learners.distance(result, reference, "eval")}
+def _greedy(cfg, learner, reference) -> TablePolicy:
+    """The learner's greedy policy now (TD(0) only predicts: the policy it follows)."""
+    table = reference.policy_table if cfg.algo.name == "td0" else learner.result().policy
+    return TablePolicy(table)
 
 
 def tables(result: dp.TabularResult) -> dict:
