@@ -4,7 +4,8 @@
     target-network update) -> step epsilon -> evaluate the greedy policy every K frames ->
     log -> checkpoint
 
-The gradient step is ``update()``. ``algo.train_on=episode_end`` swaps the replay buffer for the
+The gradient step is ``update()``, inside ``Learner.step`` (with the priorities and the target
+network). ``algo.train_on=episode_end`` swaps the replay buffer for the
 student paper's scheme (each finished episode trained on once, newest transition first).
 """
 
@@ -34,7 +35,7 @@ def update(
     value = loss_fn(batch)
     optim.zero_grad(set_to_none=True)
     value.backward()
-    norm = torch.nn.utils.clip_grad_norm_(params, max_grad_norm or float("inf"))
+    norm = torch.nn.utils.clip_grad_norm_(params, max_grad_norm or float("inf"), foreach=True)
     checked = {"loss/td": value, "train/grad_norm": norm}
     if not skip_nonfinite:  # one check on either path
         bookkeeping.refuse_nonfinite(
@@ -51,18 +52,45 @@ def update(
     }
 
 
+class Learner:
+    """DQN's gradient side, built from the config: the loss (compiled with algo.compile), the
+    optimizer, the target updater and, with prioritized replay, the priorities. ``step`` is one
+    whole update on a sampled mini-batch (bench.learner measures it against a bare PyTorch
+    loop)."""
+
+    def __init__(self, algo, actor, replay_buffer):
+        self.algo, self.replay_buffer = algo, replay_buffer
+        self.loss = losses.dqn_loss(algo, actor)
+        self.loss_fn = losses.loss_value(self.loss, compile=algo.compile)
+        self.target = losses.target_updater(algo, self.loss)
+        self.optim = losses.optimizer(algo, self.loss)
+        self.params = list(self.loss.value_network_params.values(True, True))
+        self.skip_nonfinite = algo.on_nonfinite == "skip"
+
+    def step(self, sample) -> dict[str, torch.Tensor]:
+        """update(), then the sample's new priorities and the target network's step (neither
+        when a non-finite batch was skipped)."""
+        out = update(
+            sample, self.loss_fn, self.optim, self.params, self.algo.max_grad_norm,
+            self.skip_nonfinite,
+        )  # fmt: skip
+        if out["train/skipped_batches"] > 0:
+            return out
+        if self.algo.prioritized:
+            replay.update_priorities(self.replay_buffer, sample)
+        self.target.step()
+        return out
+
+
 def train(session) -> dict:
     cfg, algo = session.cfg, session.cfg.algo
     env = worlds.training_env(cfg)
     actor = nets.q_actor(algo, env)
     explore = exploration.egreedy(algo, env)
-    loss = losses.dqn_loss(algo, actor)
-    loss_fn = losses.loss_value(loss, compile=algo.compile)
-    target = losses.target_updater(algo, loss)
-    optim = losses.optimizer(algo, loss)
     replay_buffer = replay.replay_buffer(algo, cfg.collector.total_frames)
+    learner = Learner(algo, actor, replay_buffer)
+    loss, optim = learner.loss, learner.optim
     stacks = EpisodeStacks() if algo.train_on == "episode_end" else None
-    params = list(loss.value_network_params.values(True, True))
     progress = {"frames": session.start_frames, "episodes": 0, "updates": 0, "debt": 0.0}
     window = Window()
     if session.resume_state is not None:
@@ -88,21 +116,9 @@ def train(session) -> dict:
 
     def step(sample) -> None:
         with bookkeeping.at_frame(frames):
-            out = update(
-                sample,
-                loss_fn,
-                optim,
-                params,
-                algo.max_grad_norm,
-                skip_nonfinite=algo.on_nonfinite == "skip",
-            )
+            out = learner.step(sample)
         window.add(out)
-        if out["train/skipped_batches"] > 0:
-            return
-        if algo.prioritized:
-            replay.update_priorities(replay_buffer, sample)
-        target.step()
-        progress["updates"] += 1
+        progress["updates"] += int(out["train/skipped_batches"] == 0)
 
     for batch in collector:
         frames += batch.numel()
@@ -115,7 +131,7 @@ def train(session) -> dict:
                     for start in range(episode.shape[0], 0, -algo.batch_size):
                         step(episode[max(start - algo.batch_size, 0) : start])
         else:
-            replay_buffer.extend((n_step(batch) if n_step else batch).reshape(-1))
+            replay_buffer.extend(replay.transitions(n_step(batch) if n_step else batch))
             if learning and len(replay_buffer) >= algo.batch_size:
                 progress["debt"] += algo.updates_per_batch
                 while progress["debt"] >= 1.0:

@@ -5,6 +5,7 @@ n-step windows, double DQN, Huber or L2) with ``SoftUpdate`` / ``HardUpdate``; `
 from __future__ import annotations
 
 import torch
+from tensordict import is_tensor_collection
 from torchrl.modules import ProbabilisticActor, QValueActor, ValueOperator
 from torchrl.objectives import (
     A2CLoss,
@@ -46,16 +47,43 @@ def loss_value(loss: DQNLoss, compile: bool = False):
     return torch.compile(value) if compile else value
 
 
+class ForeachSoftUpdate(SoftUpdate):
+    """TorchRL's SoftUpdate, its step one foreach lerp over all the parameters. TorchRL's own
+    walks its tensordicts parameter by parameter, which cost about a sixth of lander_dqn's
+    whole update (bench/results.md, learner); the arithmetic is the same:
+    W_target <- W_target + tau (W - W_target)."""
+
+    _pairs: tuple[list[torch.Tensor], list[torch.Tensor]] | None = None
+
+    def step(self) -> None:
+        if self._pairs is None:  # the leaves TorchRL's step would walk, in the same pairs
+            sources, targets = [], []
+            for key, source in self._sources.items():
+                target = self._targets.get(f"target_{key}")
+                if isinstance(source, torch.Tensor) and not is_tensor_collection(source):
+                    sources.append(source.data)
+                    targets.append(target.data)
+                    continue
+                for leaf, value in source.items(True, True):
+                    sources.append(value.data)
+                    targets.append(target.get(leaf).data)
+            self._pairs = (targets, sources)
+        torch._foreach_lerp_(*self._pairs, 1 - self.eps)
+
+
 def target_updater(algo, loss: DQNLoss):
     if algo.target_update == "soft":
-        return SoftUpdate(loss, tau=algo.tau)
+        return ForeachSoftUpdate(loss, tau=algo.tau)
     return HardUpdate(loss, value_network_update_interval=algo.hard_update_period)
 
 
 def optimizer(algo, loss: DQNLoss) -> torch.optim.Optimizer:
+    """Adam (fused: one kernel for every parameter, measured faster on this CPU than the
+    default per-parameter loop), AdamW (fused) or Adadelta (foreach)."""
     kwargs = {"lr": algo.lr}
     if algo.optimizer != "adam":
         kwargs["weight_decay"] = algo.weight_decay
+    kwargs["fused" if algo.optimizer in ("adam", "adamw") else "foreach"] = True
     return OPTIMIZERS[algo.optimizer](loss.parameters(), **kwargs)
 
 

@@ -60,6 +60,29 @@ class NStepReturns(nn.Module):
         return out
 
 
+TRANSITION_KEYS = (
+    "observation",
+    "action",
+    ("next", "observation"),
+    ("next", "reward"),
+    ("next", "done"),
+    ("next", "terminated"),
+    ("next", "truncated"),
+)
+"""What DQNLoss reads of a transition (and, for n-step windows, "steps_to_next_obs", "gamma",
+"nonterminal"): the replay buffer keeps only these (the collector's batches carry twice as many
+entries: Q-values, episode returns, success flags, ...), which makes sampling cheaper and a saved
+buffer smaller."""
+N_STEP_KEYS = ("steps_to_next_obs", "gamma", "nonterminal")
+
+
+def transitions(batch):
+    """A collected batch, flat, with the entries the loss reads (TRANSITION_KEYS)."""
+    present = batch.keys(True)
+    keys = [*TRANSITION_KEYS, *(k for k in N_STEP_KEYS if k in present)]
+    return batch.select(*keys).reshape(-1)
+
+
 def update_priorities(replay_buffer: TensorDictReplayBuffer, sample) -> None:
     """Set the sampled transitions' priorities to |TD error| (Schaul et al. 2016; the sampler
     adds its eps and raises the sum to alpha). TorchRL's DQNLoss writes the *squared* error into
