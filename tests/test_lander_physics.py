@@ -17,12 +17,13 @@ X, Z, ANGLE, LEFT_LEG, RIGHT_LEG = range(5)
 
 
 def physics_at(qpos: list[float], qvel: list[float] | None = None, n: int = 1) -> LanderPhysics:
-    """``n`` landers at ``qpos`` over flat ground, no engine fired yet."""
+    """``n`` landers at ``qpos`` (x, z, angle) over flat ground, legs on their stops, no engine
+    fired yet."""
     physics = LanderPhysics(n, CONTROL_DT, GRAVITY)
     index = np.arange(n)
     physics.set_terrain(index, np.tile(terrain.flat_heights(), (n, 1)))
     velocity = np.zeros((n, physics.nv)) if qvel is None else np.tile(qvel, (n, 1))
-    physics.set_state(index, np.tile(qpos, (n, 1)), velocity)
+    physics.set_state(index, np.tile([*qpos, *physics.leg_rest], (n, 1)), velocity)
     return physics
 
 
@@ -35,7 +36,7 @@ def controls(physics: LanderPhysics, **throttle: float) -> np.ndarray:
 
 def test_free_fall_matches_half_g_t_squared():
     # From the task's start height, until just before the feet would reach the pad.
-    physics = physics_at([0.0, START_Z, 0.0, 0.0, 0.0])
+    physics = physics_at([0.0, START_Z, 0.0])
     idle = controls(physics)
     steps = 65
     for _ in range(steps):
@@ -45,11 +46,12 @@ def test_free_fall_matches_half_g_t_squared():
     drop = START_Z - physics.qpos[0, Z]
     assert drop == pytest.approx(-GRAVITY * t**2 / 2, rel=0.01)
     assert physics.qvel[0, Z] == pytest.approx(GRAVITY * t, rel=1e-9)
-    assert physics.qpos[0, X] == 0.0 and physics.qpos[0, ANGLE] == 0.0
+    # Straight down: the legs' mirror-image motions cancel to rounding.
+    assert abs(physics.qpos[0, X]) < 1e-9 and abs(physics.qpos[0, ANGLE]) < 1e-9
 
 
 def test_main_engine_lifts_the_lander():
-    physics = physics_at([0.0, START_Z, 0.0, 0.0, 0.0])
+    physics = physics_at([0.0, START_Z, 0.0])
     full = controls(physics, main_engine=1.0)
     steps = 25
     for _ in range(steps):
@@ -77,23 +79,46 @@ def test_side_engines_turn_and_push_the_expected_way():
     assert velocity[1, X] > 0 and velocity[1, ANGLE] < 0 and angle[1] < 0
 
 
-def test_legs_compress_on_touchdown_and_hold_the_lander():
-    # Feet 0.09 above the pad, coming down at 2 units/s (a firm but fair landing).
-    physics = physics_at([0.0, 0.6, 0.0, 0.0, 0.0], qvel=[0.0, -2.0, 0.0, 0.0, 0.0])
+def lowest_hull_point(physics: LanderPhysics) -> float:
+    """Height of the hull box's lowest corner (lander 0)."""
+    hull = physics.model.geom("hull")
+    x, z, angle = physics.qpos[0, :3]
+    corners = [
+        (sx * hull.size[0], hull.pos[2] + sz * hull.size[2]) for sx in (-1, 1) for sz in (-1, 1)
+    ]
+    return min(z + np.sin(angle) * cx + np.cos(angle) * cz for cx, cz in corners)
+
+
+def test_legs_stand_rigid_and_give_only_to_hard_touchdowns():
+    """Box2D's legs (LEG_SPRING_TORQUE): a motor holds each leg on its stop with up to 40 N m.
+    Standing needs less, so a lander at rest stands on straight legs, its hull 0.27 above the
+    ground (Box2D: 0.27); a touchdown at 1 unit/s swings them in (Box2D: 0.12 rad) and they come
+    back; at 2.5 units/s they swing to their second stop and the hull hits the ground (Box2D
+    too, measured with the same drops)."""
+    # Feet 0.07 above the pad (the lander's origin 0.7 above it), coming down at 1 unit/s.
+    physics = physics_at([0.0, 0.7, 0.0], qvel=[0.0, -1.0, 0.0, 0.0, 0.0])
     idle = controls(physics)
-    first_contact, deepest = None, 0.0
-    for step in range(150):
+    touched, deepest = False, 0.0
+    for _ in range(150):
         legs, hull = physics.step(idle)
-        assert not hull.any(), "a gentle touchdown must not hit the hull"
-        if legs.all() and first_contact is None:
-            first_contact = step
+        assert not hull.any(), "a touchdown at 1 unit/s must not hit the hull"
+        touched |= bool(legs.all())
         deepest = max(deepest, physics.qpos[0, LEFT_LEG], physics.qpos[0, RIGHT_LEG])
-    assert first_contact is not None
-    assert deepest > 0.1  # radians of leg compression
-    legs_at_rest = physics.qpos[0, [LEFT_LEG, RIGHT_LEG]]
-    assert np.all(legs_at_rest > 0.05) and np.all(legs_at_rest < deepest)
-    assert legs_at_rest[0] == pytest.approx(legs_at_rest[1], abs=1e-6)  # symmetric landing
-    assert np.abs(physics.qvel[0, :3]).max() < 1e-3  # comes to rest: no limit cycle
+    assert touched
+    assert 0.05 < deepest < 0.3  # radians: the legs gave, and stopped well short of 0.5
+    # At rest on straight legs: back on their stops, the hull high above the pad.
+    np.testing.assert_allclose(physics.qpos[0, [LEFT_LEG, RIGHT_LEG]], physics.leg_rest, atol=2e-3)
+    assert np.abs(physics.qvel[0]).max() < 1e-3  # comes to rest: no limit cycle
+    assert lowest_hull_point(physics) == pytest.approx(0.27, abs=0.02)
+
+    hard = physics_at([0.0, 0.7, 0.0], qvel=[0.0, -2.5, 0.0, 0.0, 0.0])
+    crashed, deepest = False, 0.0
+    for _ in range(50):
+        _, hull = hard.step(idle)
+        crashed |= bool(hull[0])
+        deepest = max(deepest, hard.qpos[0, LEFT_LEG])
+    assert crashed
+    assert deepest > 0.25  # swung in, towards the second stop at 0.5
 
 
 def test_uneven_terrain_is_solid_and_sloped():

@@ -1,28 +1,38 @@
 """The tasks are solvable and their rewards make sense: scripted controllers succeed.
 
-100 seeded episodes run at once in one batched env (lander i is seeded 0 + i). The controllers'
-gains were tuned on other seeds (1000-5000), so these episodes are held out.
+100 seeded episodes run at once in one batched env (lander i draws stream i of seed 0). The
+paper tasks' controllers were tuned on other seeds (1000-5000), so these episodes are held out;
+the land controller is Gymnasium's own heuristic, untuned, held to its Box2D scores.
 """
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
+import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.envs.box2d.lunar_lander import heuristic as gym_heuristic
 
 from rlpipe.envs.lander.core import LanderBatch
 from rlpipe.envs.lander.heuristic import heuristic_action
 
 EPISODES = 100
+#: Episodes per simulator in the parity test: returns spread by about 100, so a mean over 100
+#: episodes has a standard error of 10 (the tolerance is about 24), over 300 of 6.
+PARITY_EPISODES = 300
 
 
-def run_heuristic(task: str, continuous: bool = False, **options) -> dict[str, np.ndarray]:
+def run_heuristic(
+    task: str, continuous: bool = False, episodes: int = EPISODES, **options
+) -> dict[str, np.ndarray]:
     """One episode per lander under the task's scripted controller."""
-    batch = LanderBatch(EPISODES, task, continuous=continuous, seed=0, **options)
+    batch = LanderBatch(episodes, task, continuous=continuous, seed=0, **options)
     observation = batch.reset()
-    done = np.zeros(EPISODES, dtype=bool)
-    returns = np.zeros(EPISODES)
-    success = np.zeros(EPISODES, dtype=bool)
-    terminal_components = np.zeros((EPISODES, len(batch.task.component_names)))
+    done = np.zeros(episodes, dtype=bool)
+    returns = np.zeros(episodes)
+    success = np.zeros(episodes, dtype=bool)
+    terminal_components = np.zeros((episodes, len(batch.task.component_names)))
     while not done.all():
         result = batch.step(heuristic_action(observation, task, continuous))
         returns += np.where(done, 0.0, result.reward)
@@ -35,14 +45,53 @@ def run_heuristic(task: str, continuous: bool = False, **options) -> dict[str, n
     return {"returns": returns, "success": success, "terminal": terminal_components}
 
 
+def box2d_heuristic_returns(continuous: bool, episodes: int) -> np.ndarray:
+    """Gymnasium's heuristic on Gymnasium's own LunarLander-v3 (Box2D), seeds 0..episodes-1."""
+    env = gym.make("LunarLander-v3", continuous=continuous)
+    returns = np.zeros(episodes)
+    for seed in range(episodes):
+        observation, _ = env.reset(seed=seed)
+        done = False
+        while not done:
+            observation, reward, terminated, truncated, _ = env.step(
+                gym_heuristic(env, observation)
+            )
+            returns[seed] += reward
+            done = terminated or truncated
+    env.close()
+    return returns
+
+
+def test_land_controller_is_gymnasiums_heuristic():
+    """heuristic_action("land") is gymnasium.envs.box2d.lunar_lander.heuristic, vectorized: the
+    same discrete actions on 20,000 observations, the same throttles up to float32 rounding
+    (Gymnasium computes in the observation's float32, the vectorized one in float64)."""
+    rng = np.random.default_rng(0)
+    obs = rng.uniform(-1.5, 1.5, size=(20_000, 8)).astype(np.float32)
+    obs[:, 6:] = rng.integers(0, 2, size=(20_000, 2))
+    for continuous in (False, True):
+        env = SimpleNamespace(unwrapped=SimpleNamespace(continuous=continuous))
+        expected = np.array([gym_heuristic(env, row) for row in obs])
+        actions = heuristic_action(obs, "land", continuous)
+        if continuous:
+            np.testing.assert_allclose(actions, expected, atol=1e-5)
+        else:
+            np.testing.assert_array_equal(actions, expected)
+
+
 @pytest.mark.parametrize("continuous", [False, True])
-def test_land_heuristic_lands_on_the_pad(continuous):
-    out = run_heuristic("land", continuous)
-    assert out["success"].mean() >= 0.9
-    assert out["returns"].mean() >= 200
-    # Landing episodes end on the +100 "rest" reward, the others mostly with -100.
+def test_gymnasiums_heuristic_scores_as_on_box2d(continuous):
+    """The parity of issue 19 (bench/heuristic_parity.py measures it on 1000 seeds): the same
+    controller's mean return within 10 % of its Box2D mean, its share of episodes >= 200 within
+    10 points (PARITY_EPISODES each; the two simulators' seeds draw unrelated episodes, so
+    the comparison is between samples)."""
+    out = run_heuristic("land", continuous, episodes=PARITY_EPISODES)
+    box2d = box2d_heuristic_returns(continuous, PARITY_EPISODES)
+    assert out["returns"].mean() >= 0.9 * box2d.mean()
+    assert abs((out["returns"] >= 200).mean() - (box2d >= 200).mean()) <= 0.1
+    # Landing episodes end on the +100 "rest" reward.
     rest = out["terminal"][:, 5]
-    assert np.all(rest[out["success"]] == 100.0)
+    assert out["success"].any() and np.all(rest[out["success"]] == 100.0)
 
 
 def test_direct_landing_heuristic_touches_down_softly():

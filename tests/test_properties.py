@@ -4,14 +4,13 @@ i of a batch behaves exactly like a single lander seeded as lander i."""
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 import torch
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from rlpipe.envs import LanderEnv, MarsRover
+from rlpipe.envs.lander.core import LanderBatch
 from rlpipe.envs.registration import FINITE_WORLDS
 from rlpipe.envs.seeding import member_seeds
 
@@ -86,12 +85,19 @@ def test_lander_random_actions_stay_finite_and_in_bounds(case, n, seed, steps):
         assert env.observation_spec.is_in(nxt.select(*env.observation_spec.keys()))
         assert torch.isfinite(nxt["observation"]).all() and torch.isfinite(nxt["reward"]).all()
         assert (nxt["observation"].abs() <= bound).all(), nxt["observation"]
-    # A reset after any history puts each lander in the state its generator draws for a start.
-    expected = [env.batch.task.draw_start(copy.deepcopy(rng))[:2] for rng in env.batch._rngs]
-    env.reset()
-    physics = env.batch.physics
-    for i, (qpos, qvel) in enumerate(expected):
-        assert np.array_equal(physics.qpos[i], qpos) and np.array_equal(physics.qvel[i], qvel)
+    # A reset after any history puts each lander in the start its generator draws: the whole
+    # state row (positions, velocities, solver warm start, controls, applied forces) of a fresh
+    # lander reset from the same generator state; nothing of the history is left over. (The
+    # start is more than draw_start's state: the legs start on their stops, and land steps
+    # Gymnasium's push before the first observation.)
+    states = env.generator_states()
+    observation = env.reset()["observation"]
+    for i, state in enumerate(states):
+        fresh = LanderBatch(1, task, continuous)
+        fresh.set_generator_states([state])
+        assert np.array_equal(fresh.reset()[0], observation[i].numpy())
+        assert np.array_equal(fresh.physics.state[0], env.batch.physics.state[i])
+        fresh.close()
     assert (env.batch.steps == 0).all() and (env.batch.fuel_used == 0).all()
     env.close()
 

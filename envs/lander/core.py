@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..seeding import Seed, generator_states, member_generators, set_generator_states
+from .geometry import LEGS
 from .physics import LanderPhysics
 from .task_base import (
     LEFT,
@@ -23,6 +24,8 @@ from .task_base import (
     NUM_COMMANDS,
     RATE,
     RIGHT,
+    VX,
+    VZ,
     LanderState,
     LanderTask,
     lookup_actions,
@@ -77,8 +80,11 @@ class LanderBatch:
     ) -> None:
         self.task = make_task(task, num_envs, continuous, **options)
         self.num_envs = n = num_envs
-        physics = LanderPhysics(n, self.task.control_dt, self.task.gravity, num_threads, timestep)
-        physics.configure(**self.task.bind(physics.total_mass))
+        task = self.task
+        physics = LanderPhysics(
+            n, task.control_dt, task.gravity, num_threads, timestep, task.track_impacts
+        )
+        physics.configure(**task.bind(physics.total_mass))
         self.physics = physics
         act = physics.actuator
         self._wind_column, self._turbulence_column = act["wind"], act["turbulence"]
@@ -141,25 +147,35 @@ class LanderBatch:
         qpos, qvel = np.empty((k, physics.nq)), np.empty((k, physics.nv))
         heights = np.empty((k, physics.terrain_vertices))
         noise = np.empty((k, DISPERSION_CHUNK, 2))
-        # Each lander's draws, in a fixed order: start state and terrain, wind, dispersion.
+        pushes = []
+        # Each lander's draws, in a fixed order: start state and terrain, start push, wind,
+        # dispersion.
         for row, i in enumerate(index):
             rng = self._rngs[i]
             qpos[row], qvel[row], heights[row] = task.draw_start(rng)
+            push = task.draw_push(rng)
+            if push is not None:
+                pushes.append(push)
             if task.enable_wind:
                 self._wind_step[i] = rng.integers(-WIND_START_RANGE, WIND_START_RANGE, size=2)
             if task.engine_dispersion:
                 noise[row] = rng.uniform(-1.0, 1.0, size=(DISPERSION_CHUNK, 2))
         if task.engine_dispersion:
             self._factors[index] = self._factor_base + noise @ self._factor_scale
+        qpos[:, LEGS] = physics.leg_rest  # the legs start on their stops
         physics.set_state(index, qpos, qvel)
         physics.set_terrain(index, heights)
+        if pushes:  # the task's first step, before the first observation (all or none push)
+            physics.push(index, np.array(pushes))
+            q = physics.q[index]
+        else:
+            q = np.concatenate([qpos, qvel], axis=1)
         self.steps[index] = 0
         self.fuel_used[index] = 0.0
         self._legs_down[index] = False
         self.last_commands[index] = 0.0
         no_contact = np.zeros((k, 2), dtype=bool)
-        q = np.concatenate([qpos, qvel], axis=1)
-        state = LanderState(q, qvel[:, :2], no_contact, no_contact[:, 0], physics.feet)
+        state = LanderState(q, q[:, [VX, VZ]], no_contact, no_contact[:, 0], physics.geometry)
         # A new array: the previous one may still be held by the caller (e.g. as a tensor).
         self.observation = self.observation.copy()
         self.observation[index] = task.start(index, state)
@@ -197,7 +213,13 @@ class LanderBatch:
         at_time_limit = self.steps >= task.max_steps
         if task.enable_wind:
             self._legs_down = legs[:, 0] | legs[:, 1]
-        state = LanderState(physics.q, physics.previous_velocity, legs, hull, physics.feet)
+        state = LanderState(physics.q, physics.previous_velocity, legs, hull, physics.geometry)
+        impacts = physics.impacts
+        if impacts is not None:
+            state.touched = impacts.touched
+            state.impact = LanderState(
+                impacts.q, physics.previous_velocity, impacts.legs, impacts.hull, physics.geometry
+            )
         observation, outcome = task.step(state, commands, at_time_limit)
 
         self.fuel_used += fuel
@@ -209,6 +231,13 @@ class LanderBatch:
             outcome_components(outcome.components, terminated | at_time_limit, outcome.success)
         self.observation = observation
         self.last_commands = commands
+        truncated = at_time_limit & ~terminated
+        # Which ends the learner sees as truncations (it bootstraps from their last observation):
+        # the time limit's by default; the paper's tasks read it from truncated_ends.
+        if task.truncated_ends == "none":
+            terminated, truncated = terminated | truncated, np.zeros_like(truncated)
+        elif task.truncated_ends == "all":
+            terminated, truncated = np.zeros_like(terminated), terminated | truncated
         # A row-wise reduction, not a matmul (whose rounding may depend on the batch size):
         # lander i gets bit for bit the reward it gets alone (tested).
         return StepResult(
@@ -216,7 +245,7 @@ class LanderBatch:
             reward=np.add.reduce(outcome.components, axis=1),
             components=outcome.components,
             terminated=terminated,
-            truncated=at_time_limit & ~terminated,
+            truncated=truncated,
             success=outcome.success,
         )
 

@@ -41,9 +41,11 @@ class LanderGymEnv(gym.Env):
     ``info["fuel_used"]`` the fuel burnt so far.
 
     ## Arguments
-    ``task`` ("land"), ``continuous`` (False), ``render_mode`` (None or "rgb_array"),
+    ``task`` ("land"), ``continuous`` (False; also the attribute ``continuous``, which
+    Gymnasium's ``heuristic(env, s)`` reads), ``render_mode`` (None or "rgb_array"),
     ``max_steps`` (None: the task's default), and the task's options (``gravity``,
-    ``enable_wind``, ``wind_power``, ``turbulence_power``, ``fuel_capacity``, ``delta_reward``).
+    ``enable_wind``, ``wind_power``, ``turbulence_power``, ``fuel_capacity``; for the paper's
+    tasks also ``delta_reward`` and the readings of docs/paper_readings.md).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
@@ -72,7 +74,7 @@ class LanderGymEnv(gym.Env):
             self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         else:
             self.action_space = spaces.Discrete(lander_task.num_actions)
-        self._continuous = continuous
+        self.continuous = continuous
         self._renderer: LanderRenderer | None = None
 
     def reset(
@@ -86,7 +88,7 @@ class LanderGymEnv(gym.Env):
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         array = np.asarray(action)
-        if not self._continuous and array.size == 1:
+        if not self.continuous and array.size == 1:
             array = array.reshape(())
         result = self.batch.step(array[None])
         names = self.batch.task.component_names

@@ -2,9 +2,10 @@
 
 They prove the tasks are solvable and give a baseline: :func:`heuristic_action` maps observations
 (N, obs_dim) to actions, int64 (N,) or, with ``continuous=True``, float32 (N, 2). The ``land``
-controller is Gymnasium's ``heuristic`` for LunarLander-v3, vectorized, on the same observation;
-the paper's tasks get a descent-rate controller (direct landing) and a hover controller (stable
-control) built on the attitude servo.
+controller is Gymnasium's ``heuristic`` for LunarLander-v3 (gymnasium.envs.box2d.lunar_lander),
+vectorized, with its constants, on the same observation (tested action for action against it):
+bench/heuristic_parity.py flies it on both simulators. The paper's tasks get a descent-rate
+controller (direct landing) and a hover controller (stable control) built on the attitude servo.
 """
 
 from __future__ import annotations
@@ -14,17 +15,16 @@ import numpy as np
 from .paper import SCENE_PX, SPEED_SCALE
 
 # ---------------------------------------------------------------- land (Gymnasium's heuristic)
+# Gymnasium's constants, unchanged (observation units).
 #: Target angle: 0.5 per unit of x offset and 1.0 per unit of vx, at most 0.4 rad (22 deg).
 ANGLE_PER_X, ANGLE_PER_VX, MAX_TARGET_ANGLE = 0.5, 1.0, 0.4
-#: Target height per unit of x offset. Gymnasium's 0.55 lands its own Box2D lander between the
-#: flags in 74 % of 100 episodes (discrete); 2.5 holds the lander up until it is over the pad (tuned
-#: on seeds 1000-5000, not the tests' seeds: 96-98 % discrete, 100 % continuous).
-HOVER_PER_X = 2.5
+#: Target height per unit of x offset.
+HOVER_PER_X = 0.55
 #: PD gains on angle and height errors.
 ANGLE_GAIN, ANGULAR_DAMPING = 0.5, 1.0
 HOVER_GAIN, VERTICAL_DAMPING = 0.5, 0.5
-#: Dead band of the discrete controller (Gymnasium: 0.05) and gain of the continuous one.
-FIRE_THRESHOLD = 0.03
+#: Dead band of the discrete controller and gain of the continuous one.
+FIRE_THRESHOLD = 0.05
 CONTINUOUS_GAIN = 20.0
 
 # ---------------------------------------------------------------- the paper's tasks (px units)
@@ -65,6 +65,7 @@ def _land(obs: np.ndarray, continuous: bool) -> np.ndarray:
     if continuous:
         action = np.stack([hover_todo * CONTINUOUS_GAIN - 1, -angle_todo * CONTINUOUS_GAIN], axis=1)
         return np.clip(action, -1, 1).astype(np.float32)
+    # Gymnasium's order of tests: the main engine first, then right (3), then left (1).
     action = np.zeros(obs.shape[0], dtype=np.int64)
     action = np.where(angle_todo > FIRE_THRESHOLD, 1, action)
     action = np.where(angle_todo < -FIRE_THRESHOLD, 3, action)

@@ -28,7 +28,8 @@ from .task_base import (
 FPS = 50
 #: Box2D's start: x at the centre, z at the top of the viewport (H - H/4 = 10 above the pad).
 START_Z = terrain.SCENE_HEIGHT - terrain.SCENE_HEIGHT / 4
-#: Box2D's INITIAL_RANDOM: a random force of up to 1000 N per axis during the first 1/50 s.
+#: Box2D's INITIAL_RANDOM: a random force of up to 1000 N per axis on the hull's centre of mass
+#: during the first 1/50 s, which Gymnasium's reset steps before the first observation.
 INITIAL_RANDOM_FORCE = 1000.0
 #: Box2D's LEG_DOWN / SCALE: the observation's y is measured from this height above the pad.
 LEG_DOWN = 18.0 / 30.0
@@ -38,8 +39,9 @@ Y_SCALE = terrain.SCENE_HEIGHT / 2
 ANGULAR_VELOCITY_SCALE = 20.0 / FPS
 #: Gymnasium's observation bounds (v3), except the angle's: it is not wrapped (as in Gymnasium),
 #: so a lander spinning more than a turn passes Gymnasium's 2 pi (bench/soak.py counted 3,974
-#: such observations in 5 million random-policy steps); the Box must hold every observation.
-OBSERVATION_BOUND = np.array([2.5, 2.5, 10.0, 10.0, np.inf, 10.0, 1.0, 1.0], np.float32)
+#: such observations in 5 million random-policy steps); and y's: Gymnasium does not end an
+#: episode above the scene, so nothing bounds its height (the Box must hold every observation).
+OBSERVATION_BOUND = np.array([2.5, np.inf, 10.0, 10.0, np.inf, 10.0, 1.0, 1.0], np.float32)
 #: Gymnasium's reward: shaping potential weights, engine costs per frame, terminal rewards.
 SHAPING_WEIGHT = 100.0  # per unit of distance, of speed and of |angle| (observation units)
 LEG_CONTACT_REWARD = 10.0  # per leg on the ground
@@ -47,12 +49,15 @@ MAIN_ENGINE_COST = 0.30  # per frame at full main throttle
 SIDE_ENGINE_COST = 0.03  # per frame at full side throttle
 CRASH_REWARD = -100.0  # the hull touched the ground, or the lander left the scene
 REST_REWARD = 100.0  # came to rest
-#: Leaving the scene: |x_obs| >= 1 as in Gymnasium, or y_obs >= 2.5 (the observation bound).
+#: Leaving the scene: |x_obs| >= 1, Gymnasium's only bound (it has none above the scene).
 SCENE_SIDE = 1.0
+#: The top of Gymnasium's observation box (y_obs = 2.5), which draws the scene's top in reports
+#: (rlpipe.landings); not an end.
 SCENE_TOP = 2.5
-#: At rest (Box2D's sleep test): speed under 0.01 units/s and turn rate under 2 deg/s for 0.5 s
-#: (b2_linearSleepTolerance, b2_angularSleepTolerance, b2_timeToSleep), standing on both legs with
-#: the engines off (firing an engine wakes a Box2D body).
+#: At rest: Box2D's sleep test, which ends Gymnasium's episodes ("not self.lander.awake"): every
+#: body of the lander's island (hull and both legs) moves its centre of mass slower than
+#: 0.01 units/s and turns slower than 2 deg/s for 0.5 s (b2_linearSleepTolerance,
+#: b2_angularSleepTolerance, b2_timeToSleep). It asks nothing of the legs' contacts.
 REST_SPEED = 0.01
 REST_ANGULAR_SPEED = np.deg2rad(2.0)
 REST_STEPS = FPS // 2
@@ -108,13 +113,16 @@ class LandTask(LanderTask):
     other components, as in Gymnasium.
 
     ## Starting State
-    At the top centre (x = 0, z = 10) with a random velocity: Box2D's random force of up to 1000 N
-    per axis during the first 1/50 s (at most 4 units/s); new seeded terrain each episode.
+    At rest at the top centre (x = 0, z = 10), legs extended, then, as Gymnasium's reset does,
+    one control step with Box2D's random force of up to 1000 N per axis on the hull's centre of
+    mass (at most 4 units/s, and a little spin: the centre of mass of the hull is not the
+    lander's); the first observation follows that step. New seeded terrain each episode.
 
     ## Episode End
-    Terminated on a crash, on leaving the scene (|x_obs| >= 1 or y_obs >= 2.5), or at rest (0.5 s
-    on both legs with speed < 0.01, turn rate < 2 deg/s, engines off). Truncated at ``max_steps``.
-    Success ("landed"): at rest with both feet on the pad, between the flags.
+    Terminated on a crash (the hull touches the ground), on leaving the scene (|x_obs| >= 1; as
+    in Gymnasium, nothing bounds the height) or at rest (Box2D's sleep test: the hull and both
+    legs move slower than 0.01 units/s and turn slower than 2 deg/s for 0.5 s). Truncated at
+    ``max_steps``. Success ("landed"): at rest with both feet on the pad, between the flags.
 
     ## Arguments
     ``max_steps`` (1000), ``gravity`` (-10, in (-12, 0)), ``enable_wind`` (False), ``wind_power``
@@ -170,11 +178,10 @@ class LandTask(LanderTask):
 
     def draw_start(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         heights = terrain.terrain_heights(rng)
-        force = rng.uniform(-INITIAL_RANDOM_FORCE, INITIAL_RANDOM_FORCE, size=2)
-        qpos = np.array([0.0, START_Z, 0.0, 0.0, 0.0])
-        qvel = np.zeros(5)
-        qvel[:2] = force / FPS / self.total_mass  # the impulse of the first step
-        return qpos, qvel, heights
+        return np.array([0.0, START_Z, 0.0, 0.0, 0.0]), np.zeros(5), heights
+
+    def draw_push(self, rng: np.random.Generator) -> np.ndarray:
+        return rng.uniform(-INITIAL_RANDOM_FORCE, INITIAL_RANDOM_FORCE, size=2)
 
     @staticmethod
     def observe(state: LanderState) -> tuple[np.ndarray, np.ndarray]:
@@ -212,24 +219,23 @@ class LandTask(LanderTask):
         components[:, SIDE_COST] = costs[:, 1] + costs[:, 2]
         self._prev_shaping = shaping
 
-        legs = state.legs
-        both_legs = legs[:, 0] & legs[:, 1]
         crashed = state.hull
-        failed = crashed | (np.abs(o[:, 0]) >= SCENE_SIDE) | (o[:, 1] >= SCENE_TOP)
-        if np.count_nonzero(both_legs):
-            qvel = state.qvel
-            still = (
-                both_legs
-                & (np.hypot(qvel[:, 0], qvel[:, 1]) < REST_SPEED)
-                & (np.abs(qvel[:, 2]) < REST_ANGULAR_SPEED)
-                & ~costs.any(axis=1)  # engines off
+        failed = crashed | (np.abs(o[:, 0]) >= SCENE_SIDE)
+        # Box2D's sleep test; the hull's speed first: while every lander flies, nobody is slow
+        # and the bodies' speeds are not worth computing.
+        qvel = state.qvel
+        slow = (np.abs(qvel[:, 0]) < 2 * REST_SPEED) & (np.abs(qvel[:, 1]) < 2 * REST_SPEED)
+        if np.count_nonzero(slow):
+            speeds, turn_rates = state.body_speeds()
+            still = (speeds < REST_SPEED).all(axis=1) & (turn_rates < REST_ANGULAR_SPEED).all(
+                axis=1
             )
             self._rest_steps = np.where(still, self._rest_steps + 1, 0)
             rest = (self._rest_steps >= REST_STEPS) & ~failed
             terminal = failed | rest
-        else:  # nobody stands on both legs: nobody is still, nobody is at rest
+        else:
             self._rest_steps.fill(0)
-            rest = both_legs
+            rest = slow
             terminal = failed
         success = rest
         if np.count_nonzero(terminal):

@@ -11,12 +11,17 @@
   2 units either side of the centre); the floor is Box2D's y = 0, H/4 = 3.33 units below the pad.
 
   Lean by design (speed is a requirement): the lander collides through 3 geoms (hull box, two leg
-  capsules) and the ground through 10 (floor plane, pad box, 8 terrain boxes, see terrain.py); all
+  boxes) and the ground through 10 (floor plane, pad box, 8 terrain boxes, see terrain.py); all
   other geoms are visual (contype = conaffinity = 0, mass 0) and physics.py compiles the stepping
   models with discardvisual, so they cost nothing per step (-20 % per physics step, measured);
   only the renderer keeps them. Lander geoms have contype 1 / conaffinity 0, ground geoms
-  contype 0 / conaffinity 1: only lander-ground pairs are ever tested. The legs rest on their
-  springs, not on a joint limit, so a lander in flight has no active constraint at all.
+  contype 0 / conaffinity 1: only lander-ground pairs are ever tested.
+
+  Box2D's skin: Box2D keeps polygons apart by their radius (b2_polygonRadius = 0.01 on each shape,
+  0.02 for a pair, less its linear slop when resting), so its shapes collide as if 0.015 to 0.02
+  units larger than drawn: a Box2D lander rests with its feet 0.015 above the ground and
+  "crashes" when its hull comes within 0.02 of it. The lander's collision boxes carry that skin
+  (legs + 0.015, hull + 0.02): rest height and hull clearance are Box2D's.
 -->
 <mujoco model="rlpipe_lander">
   <compiler angle="radian" autolimits="true"/>
@@ -130,15 +135,15 @@
            centroid (Box2D reports 0.8333 about the origin). -->
       <inertial pos="0 0 0.1013" mass="4.8167" diaginertia="0.7839 0.7839 0.7839"/>
       <!-- Collision: the polygon's bounding box, 34 x 27 px (box-box and box-plane pairs are far
-           cheaper than a convex mesh). The touch site is a little larger so that it holds the
-           contact points of the hull. -->
-      <geom name="hull" type="box" pos="0 0 0.1167" size="0.5667 0.3 0.45"/>
-      <site name="hull_touch" class="touch" pos="0 0 0.1167" size="0.6 0.33 0.48"/>
+           cheaper than a convex mesh), plus Box2D's skin of 0.02 (see the top of this file). The
+           touch site is a little larger so that it holds the contact points of the hull. -->
+      <geom name="hull" type="box" pos="0 0 0.1167" size="0.5867 0.3 0.47"/>
+      <site name="hull_touch" class="touch" pos="0 0 0.1167" size="0.62 0.33 0.5"/>
       <geom name="hull_window" class="visual" type="cylinder" pos="0 -0.31 0.25" size="0.15 0.005"
             zaxis="0 1 0" rgba="0.75 0.85 1 1"/>
-      <geom name="left_strut" class="visual" type="capsule" fromto="-0.5 0 -0.2 -0.745 0 0.025"
+      <geom name="left_strut" class="visual" type="capsule" fromto="-0.5 0 -0.2 -0.74 0 -0.085"
             size="0.03" rgba="0.4 0.4 0.6 1"/>
-      <geom name="right_strut" class="visual" type="capsule" fromto="0.5 0 -0.2 0.745 0 0.025"
+      <geom name="right_strut" class="visual" type="capsule" fromto="0.5 0 -0.2 0.74 0 -0.085"
             size="0.03" rgba="0.4 0.4 0.6 1"/>
 
       <!-- Thrusters, as MuJoCo actuators on sites: force along the site's z axis (gear 0 0 F).
@@ -147,32 +152,43 @@
            engine (Gymnasium's action 1) sits on the right side and blows to the right: it pushes
            the lander to the left and turns it counter-clockwise; the "right" engine mirrors it. -->
       <site name="main_engine" class="thruster" pos="0 0 -0.1333" zaxis="0 0 1"/>
+      <!-- Box2D applies the main impulse at the dispersed nozzle point, pointing at the hull's
+           origin: its line of action always passes through the origin, so its lateral part
+           turns the lander about the origin's lever (0.09 under the centre of mass), not the
+           nozzle's (0.22). The lateral actuator acts here. -->
+      <site name="main_engine_line" class="thruster" pos="0 0 0" size="0.01"/>
       <site name="left_engine" class="thruster" pos="0.4 0 0.4667" zaxis="-1 0 0"/>
       <site name="right_engine" class="thruster" pos="-0.4 0 0.4667" zaxis="1 0 0"/>
       <geom name="main_flame" class="flame" fromto="0 0 -0.4 0 0 -0.85" size="0.12"/>
       <geom name="left_flame" class="flame" fromto="0.62 0 0.4667 0.85 0 0.4667" size="0.06"/>
       <geom name="right_flame" class="flame" fromto="-0.62 0 0.4667 -0.85 0 0.4667" size="0.06"/>
 
-      <!-- Legs: Box2D's 4 x 16 px leg boxes (density 1: mass 0.0711) splayed at 0.49 rad, here
-           capsules hinged at their top ends. Angle 0 is the extended pose held by a spring-damper
-           (Box2D holds its legs with a torque-limited motor); positive angles compress the leg
-           (the foot swings up and out), up to a stop at 0.6 rad. Static load compresses each leg
-           by about 0.15 rad; damping is about 0.6 of critical for the lander's mass. -->
-      <body name="left_leg" pos="-0.745 0 0.025">
-        <joint name="left_leg" type="hinge" axis="0 1 0" range="-0.2 0.6" stiffness="40"
-               damping="3" armature="0.01"/>
-        <geom name="left_leg" type="capsule" fromto="0 0 0 -0.248 0 -0.471" size="0.0667"
-              mass="0.0711"/>
-        <site name="left_leg_touch" class="touch" type="capsule" fromto="0 0 0 -0.248 0 -0.471"
-              size="0.09"/>
+      <!-- Legs: Box2D's, as Gymnasium builds them. Each is a 4 x 16 px box (density 1: mass
+           0.0711; here with Box2D's skin of 0.015) on a revolute joint at the hull's origin. The
+           joint's limit is the extended pose (Box2D's lower limit, 0.4 rad from a reference of
+           0.05: the leg's long axis 0.35 rad from vertical, its centre 0.832 out and 0.335
+           down) and the leg can swing 0.5 rad from it (the foot up and out) to a second stop.
+           Box2D presses each leg onto the first stop with a motor: extension at 0.3 rad/s with
+           at most 40 N m (LEG_SPRING_TORQUE), the leg_motor actuators below. Standing takes
+           about 23 N m per leg, so a lander at rest stands on rigid legs, its hull 0.27 above
+           the ground; a touchdown that needs more than 40 N m swings them in, and 2 units/s
+           straight down reaches the second stop and the hull (as in Box2D; tested). The limit's
+           solimp makes it stiff under the motor's 40 N m (0.001 rad of give at rest). -->
+      <body name="left_leg">
+        <joint name="left_leg" type="hinge" axis="0 1 0" range="0 0.5" armature="0.01"
+               solimplimit="0.99 0.999 0.001"/>
+        <geom name="left_leg" type="box" pos="-0.832 0 -0.335" axisangle="0 1 0 0.35"
+              size="0.0817 0.3 0.2817" mass="0.0711"/>
+        <site name="left_leg_touch" class="touch" pos="-0.832 0 -0.335" axisangle="0 1 0 0.35"
+              size="0.11 0.33 0.31"/>
       </body>
-      <body name="right_leg" pos="0.745 0 0.025">
-        <joint name="right_leg" type="hinge" axis="0 -1 0" range="-0.2 0.6" stiffness="40"
-               damping="3" armature="0.01"/>
-        <geom name="right_leg" type="capsule" fromto="0 0 0 0.248 0 -0.471" size="0.0667"
-              mass="0.0711"/>
-        <site name="right_leg_touch" class="touch" type="capsule" fromto="0 0 0 0.248 0 -0.471"
-              size="0.09"/>
+      <body name="right_leg">
+        <joint name="right_leg" type="hinge" axis="0 -1 0" range="0 0.5" armature="0.01"
+               solimplimit="0.99 0.999 0.001"/>
+        <geom name="right_leg" type="box" pos="0.832 0 -0.335" axisangle="0 -1 0 0.35"
+              size="0.0817 0.3 0.2817" mass="0.0711"/>
+        <site name="right_leg_touch" class="touch" pos="0.832 0 -0.335" axisangle="0 -1 0 0.35"
+              size="0.11 0.33 0.31"/>
       </body>
     </body>
   </worldbody>
@@ -185,8 +201,9 @@
          the gears from Python. -->
     <general name="main_engine" site="main_engine" gear="0 0 86.667 0 0 0" ctrlrange="0 2"/>
     <!-- Lateral part of the main engine's dispersion (Box2D tilts the main impulse by up to
-         atan(1/4) = 14 degrees): a force along the main site's x axis. -->
-    <general name="main_engine_lateral" site="main_engine" gear="86.667 0 0 0 0 0"
+         atan(1/4) = 14 degrees): a force along the hull's x axis, at its origin (see the
+         main_engine_line site). -->
+    <general name="main_engine_lateral" site="main_engine_line" gear="86.667 0 0 0 0 0"
              ctrlrange="-1 1"/>
     <general name="left_engine" site="left_engine" gear="0 0 12 0 0 0" ctrlrange="0 2"/>
     <general name="right_engine" site="right_engine" gear="0 0 12 0 0 0" ctrlrange="0 2"/>
@@ -198,6 +215,19 @@
          kv (ctrl - angular velocity), ctrl the commanded rate in rad/s, torque bounded so that
          contacts can still tip the lander. The land task switches it off (kv = 0). -->
     <velocity name="attitude" joint="angle" kv="20" forcerange="-8 8" ctrllimited="false"/>
+    <!-- Box2D's leg motors: a velocity servo, torque kv (-0.3 - joint speed), towards extension
+         (negative joint angles) only and at most 40 N m. gainprm 0: no control input, the set
+         point -0.3 rad/s is in biasprm (-0.3 kv). kv = 400 saturates it at 40 N m for any
+         compression, as Box2D's motor constraint does. One-sided, unlike Box2D's, which also
+         brakes a leg that extends faster than 0.3 rad/s: MuJoCo's implicit integration leaves
+         out the velocity derivative of a force-clamped actuator, so a light leg under a
+         two-sided clamp flips between +40 and -40 N m every physics step (measured: the legs
+         chattered and crept in). Without braking, a leg that a bounce unloads in flight
+         snaps back to its stop within a few hundredths of a second instead of easing back. -->
+    <general name="left_leg_motor" joint="left_leg" gainprm="0" biastype="affine"
+             biasprm="-120 0 -400" forcerange="-40 0" ctrllimited="false"/>
+    <general name="right_leg_motor" joint="right_leg" gainprm="0" biastype="affine"
+             biasprm="-120 0 -400" forcerange="-40 0" ctrllimited="false"/>
   </actuator>
 
   <sensor>

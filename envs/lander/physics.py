@@ -20,15 +20,20 @@ costs a few microseconds more (0.8x the physics alone), under 3 % of an env step
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 import mujoco
 import numpy as np
 from mujoco import batch as mujoco_batch
 
 from . import terrain
+from .geometry import LanderGeometry
+from .impacts import RECORDS as IMPACT_RECORDS
+from .impacts import STATE as IMPACT_STATE
+from .impacts import ImpactTracker
+from .model import ACTUATORS, JOINTS, LOOSE_BOUNDS, SENSORS, load_model, settled_legs
+from .model import MODEL_PATH as MODEL_PATH
+from .model import terrain_geom_ids as terrain_geom_ids
 
-MODEL_PATH = Path(__file__).with_name("lander.xml")
 #: A lander's state row (``Batch.state``): time, qpos, qvel, warm start, ctrl, applied forces.
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 #: Landers per thread: below 2 x 16 the hand-off to the pool (and, on a shared machine, waiting
@@ -38,51 +43,6 @@ MIN_LANDERS_PER_THREAD = 16
 #: The model fields that differ between landers: the terrain boxes' placement, size and
 #: bounding volumes (written by :meth:`LanderPhysics.set_terrain`).
 TERRAIN_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_aabb", "geom_rbound")
-#: Actuators, in the order of lander.xml's <actuator> block.
-ACTUATORS = (
-    "main_engine",
-    "main_engine_lateral",
-    "left_engine",
-    "right_engine",
-    "wind",
-    "turbulence",
-    "attitude",
-)
-#: Joints, in qpos order.
-JOINTS = ("x", "z", "angle", "left_leg", "right_leg")
-#: Touch sensors, in sensordata order.
-SENSORS = ("hull_touch", "left_leg_touch", "right_leg_touch")
-
-
-LOOSE_BOUNDS = np.array(
-    [terrain.MAX_SEGMENT_HALF_LENGTH, terrain.GROUND_HALF_DEPTH, terrain.SEGMENT_HALF_THICKNESS]
-)
-"""Half sizes of a terrain box's local AABB that hold any terrain segment (load_model's)."""
-
-
-def load_model(visual: bool) -> mujoco.MjModel:
-    """lander.xml compiled for stepping (``visual=False``: the visual-only geoms are discarded,
-    about 20 % less work per physics step) or for rendering (everything)."""
-    spec = mujoco.MjSpec.from_file(str(MODEL_PATH))
-    spec.compiler.discardvisual = not visual
-    model = spec.compile()
-    moving = terrain_geom_ids(model)
-    if visual:
-        moving = np.concatenate([moving, [model.geom(f"terrain_fill_{k}").id for k in range(8)]])
-    # Compiled flat, these geoms were flagged as sharing their body's orientation, which makes
-    # MuJoCo ignore geom_quat; they are rotated per lander, so clear the flag.
-    model.geom_sameframe[moving] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
-    # Bounding volumes are compiled from the sizes; make the terrain boxes' hold any terrain, so
-    # that they are valid whatever a model's terrain (LanderPhysics.set_terrain then writes each
-    # box's own, and the renderer's model keeps these).
-    model.geom_aabb[terrain_geom_ids(model), 3:] = LOOSE_BOUNDS
-    model.geom_rbound[terrain_geom_ids(model)] = np.linalg.norm(LOOSE_BOUNDS)
-    return model
-
-
-def terrain_geom_ids(model: mujoco.MjModel) -> np.ndarray:
-    """Ids of the 8 terrain boxes (see :mod:`.terrain`)."""
-    return np.array([model.geom(f"terrain_{k}").id for k in range(len(terrain.TERRAIN_SEGMENTS))])
 
 
 def default_num_threads(num_envs: int) -> int:
@@ -103,6 +63,9 @@ class LanderPhysics:
             :func:`default_num_threads`, 0 or 1 steps on the calling thread alone.
         timestep: physics timestep in seconds; ``None`` keeps lander.xml's (0.01). Only for
             measuring the timestep's effect (bench/bench_lander_env.py).
+        track_impacts: record every physics step's touch sensors and state, and keep each
+            lander's first ground contact of a control step in :attr:`impacts` (the paper's
+            tasks: a few percent of a step's time, bench/results.md).
     """
 
     def __init__(
@@ -112,6 +75,7 @@ class LanderPhysics:
         gravity: float,
         num_threads: int | None = None,
         timestep: float | None = None,
+        track_impacts: bool = False,
     ) -> None:
         base = load_model(visual=False)
         if timestep is not None:
@@ -134,7 +98,9 @@ class LanderPhysics:
         if [int(base.sensor(name).adr[0]) for name in SENSORS] != list(range(len(SENSORS))):
             raise ValueError(f"lander.xml must define the sensors {SENSORS} in this order")
         self.total_mass = float(base.body("hull").subtreemass[0])
-        self._init_feet(base)
+        #: Feet and body velocities from q (the tasks' kinematics, without an MjData).
+        self.geometry = LanderGeometry(base)
+        self.feet = self.geometry.feet
         self.terrain_geoms = terrain_geom_ids(base)
         self.terrain_vertices = terrain.TERRAIN_VERTICES
         #: (N, 11) vertex heights of each lander's current ground.
@@ -146,15 +112,21 @@ class LanderPhysics:
         #: Terrain boxes get bounding volumes of their own size at each reset (set_terrain);
         #: False keeps LOOSE_BOUNDS (the benchmark's comparison: same contacts, more pairs).
         self.tight_bounds = True
+        self.leg_rest = settled_legs(base)
         self.nstate = mujoco.mj_stateSize(base, STATE_SPEC)
         self.nq, self.nv, self.nu = base.nq, base.nv, base.nu
         # A new lander's state row: the model's defaults (time 0, cold warm start, no controls).
         self._initial_state = np.empty(self.nstate)
         mujoco.mj_getState(base, mujoco.MjData(base), self._initial_state, STATE_SPEC)
         self._previous_velocity = np.zeros((num_envs, 2))
-        self._records: dict[str, np.ndarray] = {
-            "sensordata": np.zeros((num_envs, frame_skip, base.nsensordata))
+        self._records: dict[str | int, np.ndarray] = {
+            "sensordata": np.zeros((num_envs, frame_skip, base.nsensordata)),
+            IMPACT_STATE: np.zeros((num_envs, frame_skip, base.nq + base.nv)),
         }
+        self._hull_body = base.body("hull").id
+        #: Each lander's first ground contact of the last control step (:mod:`.impacts`), when
+        #: ``track_impacts``; None otherwise (the land task needs none).
+        self.impacts = ImpactTracker(num_envs, base.nq) if track_impacts else None
         self._batch: mujoco_batch.Batch | None = None
         self.configure()
 
@@ -190,6 +162,7 @@ class LanderPhysics:
         self.state = batch.state
         self.state[:] = self._initial_state
         self._ctrl = batch.bind("ctrl")
+        self._xfrc = batch.bind("xfrc_applied")
         # qpos and qvel follow the time entry, one after the other (the q property's view).
         row = self.state[0]
         if (
@@ -204,37 +177,6 @@ class LanderPhysics:
         if not np.array_equal(self.terrain_geoms, np.arange(rows.start, rows.stop)):
             raise ValueError("lander.xml must declare terrain_0 ... terrain_7 one after another")
         self.terrain_fields = {name: batch.expand(name)[:, rows] for name in TERRAIN_FIELDS}
-
-    def _init_feet(self, model: mujoco.MjModel) -> None:
-        """Planar geometry of the legs, read from the model, for :meth:`feet`."""
-        hinges, feet, signs = [], [], []
-        for side in ("left_leg", "right_leg"):
-            geom = model.geom(side)
-            axis = np.zeros(3)
-            mujoco.mju_rotVecQuat(axis, np.array([0.0, 0.0, geom.size[1]]), geom.quat)
-            ends = [geom.pos + axis, geom.pos - axis]
-            foot = min(ends, key=lambda end: end[2])  # the capsule's lower end
-            hinges.append(model.body(side).pos[[0, 2]])
-            feet.append(foot[[0, 2]])
-            # Counter-clockwise (camera view) is a rotation about -y.
-            signs.append(-model.joint(side).axis[1])
-        self._leg_hinge = np.array(hinges)  # (2, 2) in the hull frame
-        self._foot = np.array(feet)  # (2, 2) in the leg frames
-        self._leg_sign = np.array(signs)
-        self.foot_radius = float(model.geom("left_leg").size[0])
-
-    def feet(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World x of both feet (N, 2) and the height of their lowest point (N,) at qpos ``q``."""
-        leg = q[:, 3:5] * self._leg_sign  # (N, 2) counter-clockwise leg angles
-        cos_leg, sin_leg = np.cos(leg), np.sin(leg)
-        fx, fz = self._foot[:, 0], self._foot[:, 1]
-        # Foot in the hull frame: hinge + R(leg) foot.
-        hx = self._leg_hinge[:, 0] + cos_leg * fx - sin_leg * fz
-        hz = self._leg_hinge[:, 1] + sin_leg * fx + cos_leg * fz
-        cos_a, sin_a = np.cos(q[:, 2:3]), np.sin(q[:, 2:3])
-        world_x = q[:, 0:1] + cos_a * hx - sin_a * hz
-        world_z = q[:, 1:2] + sin_a * hx + cos_a * hz
-        return world_x, world_z.min(axis=1) - self.foot_radius
 
     # ------------------------------------------------------------------ state access
     # The state row is [time, qpos, qvel, warm start, ...] (checked by configure).
@@ -290,13 +232,29 @@ class LanderPhysics:
     def step(self, ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance every lander one control step with actuator controls ``ctrl`` (N, nu), held
         over the ``frame_skip`` physics steps. Returns the ground contacts: legs (N, 2) bool at
-        the end of the step (left, right) and hull (N,) bool, touched during any physics step."""
+        the end of the step (left, right) and hull (N,) bool, touched during any physics step.
+        With ``track_impacts``, :attr:`impacts` then holds each lander's first contact."""
         np.copyto(self._previous_velocity, self.qvel[:, :2])
         self._ctrl[:] = ctrl
-        self._batch.rollout(self.frame_skip, record=("sensordata",), out=self._records)
+        if self.impacts is None:
+            self._batch.rollout(self.frame_skip, record=("sensordata",), out=self._records)
+        else:
+            self.impacts.begin(self.q)
+            self._batch.rollout(self.frame_skip, record=IMPACT_RECORDS, out=self._records)
+            self.impacts.update(self._records, self.q)
         touch = self._records["sensordata"]
         # Touch sensors read normal forces, never negative: a positive sum means some contact.
         return touch[:, -1, 1:] > 0.0, np.add.reduce(touch[:, :, 0], axis=1) > 0.0
+
+    def push(self, index: np.ndarray, force: np.ndarray) -> None:
+        """Step landers ``index`` alone one control step, engines off, with ``force`` (k, 2): N
+        along x and z on the hull's centre of mass (Box2D's ApplyForceToCenter for one step);
+        the other landers do not move."""
+        hull = self._hull_body
+        self._xfrc[index, hull, 0] = force[:, 0]
+        self._xfrc[index, hull, 2] = force[:, 1]
+        self._batch.step(ids=index, nstep=self.frame_skip)
+        self._xfrc[index, hull] = 0.0
 
     def rollout_open_loop(self, controls: np.ndarray) -> np.ndarray:
         """Step every lander ``T`` physics steps with ``controls`` (N, T, nu) in ONE batch call,
@@ -314,6 +272,6 @@ class LanderPhysics:
         if self._batch is not None:
             # The batch lives as long as any view of its memory: keep copies, drop the views.
             self.state = self.state.copy()
-            self._ctrl = None
+            self._ctrl = self._xfrc = None
             self.terrain_fields = {}
             self._batch = None

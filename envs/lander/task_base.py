@@ -9,13 +9,19 @@ large numpy operations: at small N the per-operation overhead, not the arithmeti
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
 
 from . import options as opt
+from .geometry import ANGLE as ANGLE
+from .geometry import NQ, LanderGeometry
+from .geometry import OMEGA as OMEGA
+from .geometry import VX as VX
+from .geometry import VZ as VZ
+from .geometry import X as X
+from .geometry import Z as Z
 
 #: Columns of a command array: main throttle [0, 1], left and right engine throttles [0, 1],
 #: turn rate commanded to the attitude servo (rad/s, counter-clockwise; paper tasks).
@@ -39,10 +45,8 @@ def lookup_actions(table: np.ndarray, action: np.ndarray) -> np.ndarray:
 
 
 #: Columns of a lander's generalized coordinates q = (qpos, qvel): positions x, z, angle
-#: (counter-clockwise from upright), left leg, right leg, then their velocities in that order.
-NQ = 5
-X, Z, ANGLE = range(3)
-VX, VZ, OMEGA = NQ + X, NQ + Z, NQ + ANGLE
+#: (counter-clockwise from upright), left leg, right leg, then their velocities in that order
+#: (defined in .geometry, re-exported here for the tasks).
 
 
 @dataclass
@@ -53,7 +57,13 @@ class LanderState:
     prev_velocity: np.ndarray  # (N, 2): vx, vz at the start of the step
     legs: np.ndarray  # (N, 2) bool: left / right leg touches the ground at the end of the step
     hull: np.ndarray  # (N,) bool: the hull touched the ground during the step
-    feet_of: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] = field(repr=False)
+    geometry: LanderGeometry = field(repr=False)
+    #: The step's first ground contact, for the tasks that ask the physics to track impacts
+    #: (``LanderTask.track_impacts``), else None: ``touched`` (N,) bool, any part in any physics
+    #: step; ``impact`` the LanderState just before that contact (for the landers not touched,
+    #: the state after the step), whose ``legs`` and ``hull`` are the parts touching in it.
+    touched: np.ndarray | None = None
+    impact: LanderState | None = field(default=None, repr=False)
     _feet: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
     @property
@@ -69,8 +79,12 @@ class LanderState:
     def feet(self) -> tuple[np.ndarray, np.ndarray]:
         """x of both feet (N, 2) and the height of their lowest point (N,), computed on demand."""
         if self._feet is None:
-            self._feet = self.feet_of(self.qpos)
+            self._feet = self.geometry.feet(self.qpos)
         return self._feet
+
+    def body_speeds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Linear and angular speeds (N, 3) of hull, left leg, right leg (centres of mass)."""
+        return self.geometry.body_speeds(self.q)
 
 
 @dataclass
@@ -101,6 +115,12 @@ class LanderTask:
     action_names: ClassVar[tuple[str, ...]]
     action_table: ClassVar[np.ndarray]  # (num_actions, NUM_COMMANDS)
     defaults: ClassVar[dict[str, Any]]
+    #: The step's first ground contact and the state before it reach the task (LanderState's
+    #: ``touched`` and ``impact``): the physics then records every physics step.
+    track_impacts: ClassVar[bool] = False
+    #: Which ends reach the learner as truncations: "time_limit" (the others terminate), "none"
+    #: or "all" (the paper's tasks take it as an option, see paper_readings).
+    truncated_ends: str = "time_limit"
 
     def __init__(self, num_envs: int, continuous: bool = False, **options: Any) -> None:
         opt.check_known(self.name, options, tuple(self.defaults))
@@ -177,6 +197,12 @@ class LanderTask:
     def draw_start(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(qpos, qvel, terrain vertex heights) of a new episode, drawn from ``rng``."""
         raise NotImplementedError
+
+    def draw_push(self, rng: np.random.Generator) -> np.ndarray | None:
+        """A force (x, z in N) on the hull's centre of mass during the episode's first control
+        step, which the batch steps before the first observation (Gymnasium's reset does the
+        same), drawn from ``rng`` after :meth:`draw_start`; None (the default): no such step."""
+        return None
 
     def start(self, index: np.ndarray, state: LanderState) -> np.ndarray:
         """Begin the episodes of landers ``index`` (``state`` holds just them); their obs."""
