@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 os.environ.setdefault("WANDB_SILENT", "true")
@@ -98,3 +100,39 @@ def check_weights_reach_workers(overrides: list[str], max_stale_batches: int):
     finally:
         collector.shutdown()
     return cfg, first
+
+
+# ---------------------------------------------------------------- scripted lander touchdowns
+#: The paper's neutral action (engines off, no turn) for one lander, and its gravity (px/s^2).
+NEUTRAL = np.array([0])
+PAPER_GRAVITY_PX = 50.0
+
+
+def scripted_landing(feet_px: float, vy_px: float, tilt_deg: float = 0.0, **options):
+    """A direct-landing lander whose lowest foot is ``feet_px`` above the ground, falling at
+    ``vy_px`` (px/s, negative down), tilted ``tilt_deg`` counter-clockwise, not turning."""
+    from rlpipe.envs.lander.core import LanderBatch
+    from rlpipe.envs.lander.paper import UNITS_PER_PX
+
+    batch = LanderBatch(1, "direct_landing", seed=0, **options)
+    batch.reset()
+    physics = batch.physics
+    qpos = np.array([[0.0, 1.0, np.deg2rad(tilt_deg), *physics.leg_rest]])
+    qpos[0, 1] += feet_px * UNITS_PER_PX - physics.feet(qpos)[1][0]
+    qvel = np.array([[0.0, vy_px * UNITS_PER_PX, 0.0, 0.0, 0.0]])
+    physics.set_state(np.array([0]), qpos, qvel)
+    return batch
+
+
+def impact_speed_px(feet_px: float, vy_px: float) -> float:
+    """Free fall from ``feet_px`` up at ``vy_px``: the speed (px/s) at the ground."""
+    return math.sqrt(vy_px**2 + 2 * PAPER_GRAVITY_PX * feet_px)
+
+
+def step_until_touchdown(batch, limit: int = 40):
+    """Step ``batch`` (one lander) engines off until its episode ends; that step's result."""
+    for _ in range(limit):
+        result = batch.step(NEUTRAL)
+        if result.terminated[0]:
+            return result
+    raise AssertionError("no touchdown")

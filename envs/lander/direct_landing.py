@@ -14,17 +14,16 @@ from .paper import (
     GRAVITY_PX,
     HEADING_COS_LIMIT,
     HEADING_WEIGHT,
-    MIN_DISTANCE_PX,
-    MIN_SPEED_PX,
     PAPER_TURBULENCE_POWER,
     PAPER_WIND_POWER,
+    READING_DEFAULTS,
     SCENE_PX,
-    START_SPEED,
     SUCCESS_SPEED_PX,
     UNITS_PER_PX,
     PaperTask,
     log_inverse,
 )
+from .paper_readings import DISTANCES
 from .task_base import LanderState, Outcome
 
 SHAPING = 3
@@ -56,9 +55,11 @@ class DirectLandingTask(PaperTask):
 
     ## Rewards
     The paper's R = 0.5 log(1/dist) + 3 sin(theta) + log(1/|vy|) as components ``distance``
-    (dist: height of the feet above the ground, px), ``heading`` and ``vertical_speed`` (px/s);
-    distances under 1 px and speeds under 1 px/s count as 1. With ``delta_reward=True`` each
-    component is R_t - R_(t-1) (the paper's "delta of rewards"). Two components are rlpipe's
+    (dist: by default the height of the feet above the ground, px; ``distance``), ``heading``
+    and ``vertical_speed`` (px/s); distances and speeds under ``log_floor`` (1 px, 1 px/s) count
+    as it. With ``delta_reward=True`` each component is R_t - R_(t-1) (the paper's "delta of
+    rewards"). The touchdown step's R is the lander's just before its first contact (a crash
+    pays its impact speed, not the slower one after the impact). Two components are rlpipe's
     options, not the paper's, and 0 by default: ``time``, -time_penalty every step (so that
     hovering until the time limit cannot put off a failure), and ``outcome``, +outcome_reward on
     the last step of a successful episode, -outcome_reward on the last step of a failed one.
@@ -68,20 +69,29 @@ class DirectLandingTask(PaperTask):
 
     ## Starting State
     x in [100, 400] px, y in [350, 450] px, |vx|, |vy| <= 20 px/s, tilt within 5 deg, not turning
-    (the paper's "more stable initial state").
+    (the paper's "more stable initial state"; options ``start_x``, ``start_y``, ``start_speed``,
+    ``start_tilt``, ``start_spin``).
 
     ## Episode End
-    Terminated at touchdown (a leg or the hull touches the ground) or on leaving the scene (x
-    outside [0, 500] px or y above 500 px); truncated at ``max_steps``. Success: touchdown on the
-    legs with |vx|, |vy| <= 30 px/s (the velocity at the start of the touchdown step) and
-    |cos theta| <= 0.2 with sin theta > 0.
+    Terminated at touchdown, the first contact of any part (a leg or the hull) with the ground
+    in any physics step, or on leaving the scene (x outside [0, 500] px or y above 500 px);
+    truncated at ``max_steps`` (``truncated_ends`` sets which ends are truncations). Success: a
+    touchdown whose first contact is on the legs alone, judged on the lander just before it:
+    |vx|, |vy| <= 30 px/s (``speed_test``) and |cos theta| <= 0.2 with sin theta > 0
+    (``heading_test``). An impact that bounces is judged at the impact: a hard one is a crash,
+    whatever the later contacts. The step's observation is the lander after the step.
 
     ## Arguments
     ``max_steps`` (600 = 30 s), ``gravity`` (-50 px/s^2, in (-100, 0)), ``delta_reward`` (False),
     ``enable_wind`` (False), ``wind_power`` (3 N), ``turbulence_power`` (0.3 N m),
     ``fuel_capacity`` (None: unlimited; else seconds of full main-engine burn),
     ``outcome_reward`` (0; in [0, 1000]), ``time_penalty`` (0; in [0, 100]),
-    ``landing_shaping`` (0; in [0, 1000]).
+    ``landing_shaping`` (0; in [0, 1000]), and the paper's readings (docs/paper_readings.md):
+    ``start_x`` ([100, 400] px), ``start_y`` ([350, 450] px), ``start_speed`` (20 px/s),
+    ``start_tilt`` (5 deg), ``start_spin`` (0 deg/s), ``heading_test`` ("upright" or
+    "as_printed"), ``speed_test`` ("absolute" or "as_printed"), ``truncated_ends``
+    ("time_limit", "none" or "all"), ``log_floor`` (1 px, px/s) and ``distance`` ("feet" or
+    "hull").
     """
 
     name = "direct_landing"
@@ -97,14 +107,18 @@ class DirectLandingTask(PaperTask):
         "outcome_reward": 0.0,
         "time_penalty": 0.0,
         "landing_shaping": 0.0,
+        "start_x": DIRECT_START_X,
+        "start_y": DIRECT_START_Y,
+        **READING_DEFAULTS,
+        "distance": "feet",
     }
-    start_x, start_y, start_speed = DIRECT_START_X, DIRECT_START_Y, START_SPEED
 
     def _configure(self, values: dict[str, Any]) -> None:
         super()._configure(values)
         self.landing_shaping = opt.check_real(
             "landing_shaping", values["landing_shaping"], 0.0, MAX_LANDING_SHAPING
         )
+        self.distance = opt.check_choice("distance", values["distance"], DISTANCES)
         self._potential = np.zeros(self.num_envs)
 
     def potential(self, state: LanderState) -> np.ndarray:
@@ -124,13 +138,20 @@ class DirectLandingTask(PaperTask):
         self._potential[index] = self.potential(state)
         return super().start(index, state)
 
+    def height_px(self, state: LanderState) -> np.ndarray:
+        """The paper's "dist", as the distance option reads it: the height (px) of the feet's
+        lowest point or of the hull's reference point above the flat ground."""
+        height = state.feet()[1] if self.distance == "feet" else state.qpos[:, 1]
+        return height / UNITS_PER_PX
+
     def paper_reward(self, state: LanderState) -> np.ndarray:
         _, sin_h = self.heading(state)
+        floor = self.log_floor
         return np.stack(
             [
-                DISTANCE_WEIGHT * log_inverse(state.feet()[1] / UNITS_PER_PX, MIN_DISTANCE_PX),
+                DISTANCE_WEIGHT * log_inverse(self.height_px(state), floor),
                 HEADING_WEIGHT * sin_h,
-                log_inverse(state.qvel[:, 1] / UNITS_PER_PX, MIN_SPEED_PX),
+                log_inverse(state.qvel[:, 1] / UNITS_PER_PX, floor),
             ],
             axis=1,
         )
@@ -139,18 +160,24 @@ class DirectLandingTask(PaperTask):
         self, state: LanderState, commands: np.ndarray, at_time_limit: np.ndarray
     ) -> tuple[np.ndarray, Outcome]:
         obs = self.observe(state)
-        x_px, y_px = self.scene_position(state)
-        touchdown = state.legs.any(axis=1) | state.hull
+        # A touchdown is the first contact of any part in any physics step, and everything is
+        # judged on the lander just before it: a hard impact that bounces (or slows the lander
+        # before the step ends) is graded by its impact speed, and the step's reward is that
+        # state's, not the slower one after the impact. Landers that touched nothing are judged
+        # on the state after the step (state.impact is that state for them).
+        judged = state.impact
+        touchdown = state.touched
+        x_px, y_px = self.scene_position(judged)
         left_scene = (x_px < 0.0) | (x_px > SCENE_PX) | (y_px > SCENE_PX)
-        cos_h, sin_h = self.heading(state)
-        soft = (np.abs(state.prev_velocity) <= SUCCESS_SPEED_PX * UNITS_PER_PX).all(axis=1)
-        success = touchdown & ~state.hull & soft & self.heading_ok(cos_h, sin_h)
-        components = self._components(state)
+        cos_h, sin_h = self.heading(judged)
+        on_legs = touchdown & ~judged.hull  # the hull is not among the first parts to touch
+        success = on_legs & self.speed_ok(judged) & self.heading_ok(cos_h, sin_h)
+        components = self._components(judged)
         if self.landing_shaping:
             # Potential-based shaping (Ng et al. 1999) between two flying steps; the step that
             # ends the episode gets none (its verdict is the outcome), as in Gymnasium's lander,
             # whose crash and rest rewards replace the step's shaping.
-            potential = self.potential(state)
+            potential = self.potential(judged)
             shaping = np.where(touchdown | left_scene, 0.0, potential - self._potential)
             components[:, SHAPING] = shaping
             self._potential = potential

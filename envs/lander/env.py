@@ -23,8 +23,9 @@ class LanderEnv(EnvBase):
     """N MuJoCo lunar landers stepped in one call into MuJoCo's C code (TorchRL ``EnvBase``).
 
     ## Description
-    Gymnasium's LunarLander-v3 rebuilt in MuJoCo (lander.xml: hull, spring-damped legs with touch
-    sensors, thrusters as site actuators, a flat pad between two flags and seeded uneven terrain),
+    Gymnasium's LunarLander-v3 rebuilt in MuJoCo (lander.xml: hull, legs held by Box2D's
+    torque-limited motors, touch sensors, thrusters as site actuators, a flat pad between two
+    flags and seeded uneven terrain),
     plus the student paper's two tasks. ``batch_size=[num_envs]``: one :meth:`step` advances all
     landers in one ``mujoco.batch.Batch`` call on a persistent thread pool (one MjData per
     thread, each lander's state a row, warm start included; ``nstep`` = frame skip: 2 physics
@@ -61,7 +62,8 @@ class LanderEnv(EnvBase):
 
     ## Episode End
     ``"terminated"`` (crash, leaving the scene, at rest / touchdown, out of fuel), ``"truncated"``
-    (``max_steps``, outside the physics) and ``"done"``, bool [N, 1]. ``"success"`` bool [N, 1] is
+    (``max_steps``, outside the physics; the paper's tasks' ``truncated_ends`` can report other
+    ends as truncations, or none) and ``"done"``, bool [N, 1]. ``"success"`` bool [N, 1] is
     True on the step that ends a successful episode (land: at rest between the flags; direct
     landing: the paper's soft touchdown; stable control: upright and slow at the time limit).
     :attr:`fuel_used` (numpy, [N]): seconds of full main-engine burn so far in each episode.
@@ -76,7 +78,11 @@ class LanderEnv(EnvBase):
     second at N = 1, see bench/results.md; the Gymnasium env always has them in ``info``), and
     the task's options: ``max_steps``,
     ``gravity``, ``enable_wind``, ``wind_power``, ``turbulence_power``, ``fuel_capacity`` and, for
-    the paper's tasks, ``delta_reward``. Bad values raise a one-line ``ValueError``.
+    the paper's tasks, ``delta_reward``, rlpipe's ``outcome_reward``, ``time_penalty`` and
+    ``landing_shaping``, and the paper's readings (``start_x``, ``start_y``, ``start_speed``,
+    ``start_tilt``, ``start_spin``, ``heading_test``, ``speed_test``, ``truncated_ends``,
+    ``log_floor``, ``distance``: docs/paper_readings.md). Bad values raise a one-line
+    ``ValueError``.
     """
 
     def __init__(

@@ -60,3 +60,25 @@ def check_known(task: str, given: dict[str, Any], known: tuple[str, ...]) -> Non
         raise ValueError(
             f"unknown option {unknown[0]!r} for task {task!r}: allowed are {', '.join(known)}"
         )
+
+
+def check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
+    """``value`` must be one of the strings ``choices``."""
+    if not isinstance(value, str) or value not in choices:
+        allowed = ", ".join(repr(choice) for choice in choices)
+        raise ValueError(f"{name}={value!r} is not allowed: expected one of {allowed}")
+    return value
+
+
+def check_interval(name: str, value: Any, low: float, high: float) -> tuple[float, float]:
+    """``value`` must be a pair [a, b] of finite numbers with ``low <= a <= b <= high``."""
+    allowed = f"a pair [a, b] with {low} <= a <= b <= {high}"
+    if isinstance(value, str) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ValueError(f"{name}={value!r} is not allowed: expected {allowed}")
+    a, b = value
+    for end in (a, b):
+        if isinstance(end, bool) or not isinstance(end, Real) or not math.isfinite(end):
+            raise ValueError(f"{name}={value!r} is not allowed: expected {allowed}")
+    if not low <= a <= b <= high:
+        raise ValueError(f"{name}={value!r} is not allowed: expected {allowed}")
+    return float(a), float(b)

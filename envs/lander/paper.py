@@ -9,8 +9,13 @@ above the flat ground ``z / 0.04``. Left and right turn the lander through the a
 lander.xml at +-10 deg/s (the paper's rotation limit); releasing them holds the attitude.
 
 Heading: the paper's theta is measured from the horizontal, so upright is theta = 90 deg and its
-reward term 3 sin(theta) is largest upright. Its success test prints "cos theta <= 0.2"; we read
-it as |cos theta| <= 0.2 with sin theta > 0: within 11.5 deg of upright, not upside down.
+reward term 3 sin(theta) is largest upright. Its success test prints "cos theta <= 0.2", read by
+default as |cos theta| <= 0.2 with sin theta > 0: within 11.5 deg of upright, not upside down.
+That and every other point the paper leaves open is a task option (:mod:`.paper_readings`,
+docs/paper_readings.md).
+
+Touchdown: the physics tracks each step's first ground contact (``track_impacts``), so that a
+touchdown is any part touching in any physics step, judged on the state just before it.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from . import options as opt
+from . import paper_readings as readings
 from . import terrain
 from .task_base import MAIN, NUM_COMMANDS, RATE, SIDE_FUEL_RATIO, LanderState, LanderTask
 
@@ -33,9 +39,9 @@ GRAVITY_LIMIT_PX = -THRUST_ACCELERATION_PX
 ROTATION_RATE_LIMIT = np.deg2rad(10.0)  # rad/s
 SUCCESS_SPEED_PX = 30.0  # px/s, on each of |vx| and |vy|
 HEADING_COS_LIMIT = 0.2
-#: Log guards: distances under 1 px and speeds under 1 px/s count as 1 (log(1/1) = 0).
-MIN_DISTANCE_PX = 1.0
-MIN_SPEED_PX = 1.0
+#: Log guards (the log_floor option's default): distances under 1 px and speeds under 1 px/s
+#: count as 1 (log(1/1) = 0).
+LOG_FLOOR_PX = 1.0
 #: The paper's weights: 0.5 log(1/dist) + 3 sin(theta) + log(1/|vy|).
 DISTANCE_WEIGHT = 0.5
 HEADING_WEIGHT = 3.0
@@ -54,13 +60,25 @@ ATTITUDE_TORQUE = 8.0
 #: The paper's disturbances are Gymnasium's scaled by the gravity ratio 2 / 10.
 PAPER_WIND_POWER = 3.0
 PAPER_TURBULENCE_POWER = 0.3
-#: Starting states: (low, high) per quantity, px, px/s and rad.
+#: Starting states (the start_* options' defaults): (low, high) positions in px, the largest
+#: |vx|, |vy| in px/s (half of it for stable control), tilt in deg, turn rate in deg/s.
 DIRECT_START_X = (100.0, 400.0)
 DIRECT_START_Y = (350.0, 450.0)
 STABLE_START_X = (225.0, 275.0)
 STABLE_START_Y = (225.0, 275.0)
-START_SPEED = 20.0  # |vx|, |vy| up to this (direct landing); half of it for stable control
-START_TILT = np.deg2rad(5.0)
+START_SPEED = 20.0
+START_TILT_DEG = 5.0
+START_SPIN_DEG = 0.0
+#: The reading options both tasks share, at rlpipe's readings (see paper_readings).
+READING_DEFAULTS = {
+    "start_speed": START_SPEED,
+    "start_tilt": START_TILT_DEG,
+    "start_spin": START_SPIN_DEG,
+    "heading_test": "upright",
+    "speed_test": "absolute",
+    "truncated_ends": "time_limit",
+    "log_floor": LOG_FLOOR_PX,
+}
 #: Bounds of the observation entries (for Gymnasium's Box): 1000 px/s, 10^4 px/s^2 (touchdown
 #: jolts), 100 times the turn-rate limit (tumbling after a contact), the unit heading vector, and
 #: twice the scene for positions (a terminal step can end a little outside it).
@@ -105,9 +123,7 @@ class PaperTask(LanderTask):
             for main, turn in ((0, 0), (1, 0), (0, 1), (0, -1), (1, 1), (1, -1))
         ]
     )
-    start_x: tuple[float, float]
-    start_y: tuple[float, float]
-    start_speed: float
+    track_impacts = True
     paper_components = 3
     """The paper's own reward terms: the first components; then any of the task's own, then
     "time" and "outcome"."""
@@ -126,6 +142,9 @@ class PaperTask(LanderTask):
         self.time_penalty = opt.check_real(
             "time_penalty", values["time_penalty"], 0.0, MAX_TIME_PENALTY
         )
+        self.readings = readings.check(values)
+        for name in readings.NAMES:  # the options property reads them as attributes
+            setattr(self, name, getattr(self.readings, name))
         self._previous = np.zeros((self.num_envs, self.paper_components))
         self.total_mass = 0.0
 
@@ -155,13 +174,16 @@ class PaperTask(LanderTask):
         }
 
     def draw_start(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        x_px = rng.uniform(*self.start_x)
-        y_px = rng.uniform(*self.start_y)
-        v_px = rng.uniform(-self.start_speed, self.start_speed, size=2)
-        tilt = rng.uniform(-START_TILT, START_TILT)
+        start = self.readings
+        x_px = rng.uniform(*start.start_x)
+        y_px = rng.uniform(*start.start_y)
+        v_px = rng.uniform(-start.start_speed, start.start_speed, size=2)
+        tilt = np.deg2rad(rng.uniform(-start.start_tilt, start.start_tilt))
         qpos = np.array([x_px * UNITS_PER_PX - terrain.SCENE_WIDTH / 2, y_px * UNITS_PER_PX, tilt])
         qvel = np.zeros(5)
         qvel[:2] = v_px * UNITS_PER_PX
+        if start.start_spin:  # drawn only when asked for: the default draws stay as they were
+            qvel[2] = np.deg2rad(rng.uniform(-start.start_spin, start.start_spin))
         return np.concatenate([qpos, np.zeros(2)]), qvel, terrain.flat_heights()
 
     # ------------------------------------------------------------ paper quantities
@@ -176,9 +198,14 @@ class PaperTask(LanderTask):
         """(cos theta, sin theta) of the heading theta = 90 deg + tilt, from the horizontal."""
         return -np.sin(state.qpos[:, 2]), np.cos(state.qpos[:, 2])
 
-    @staticmethod
-    def heading_ok(cos_heading: np.ndarray, sin_heading: np.ndarray) -> np.ndarray:
-        return (np.abs(cos_heading) <= HEADING_COS_LIMIT) & (sin_heading > 0.0)
+    def heading_ok(self, cos_heading: np.ndarray, sin_heading: np.ndarray) -> np.ndarray:
+        """The paper's heading test, as the heading_test option reads it."""
+        return readings.heading_ok(self.heading_test, HEADING_COS_LIMIT, cos_heading, sin_heading)
+
+    def speed_ok(self, state: LanderState) -> np.ndarray:
+        """The paper's speed test (|vx|, |vy| <= 30 px/s by default, see speed_test)."""
+        velocity_px = state.qvel[:, :2] / UNITS_PER_PX
+        return readings.speed_ok(self.speed_test, SUCCESS_SPEED_PX, velocity_px)
 
     def observe(self, state: LanderState, free_fall: bool = False) -> np.ndarray:
         """The paper's inputs, normalized (see the module docstring and PAPER_OBSERVATIONS)."""
