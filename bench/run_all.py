@@ -11,6 +11,8 @@ import time
 
 BENCHMARKS = [
     "bench.bench_lander_env",
+    "bench.heuristic_parity",
+    "bench.paper_touchdown",
     "bench.dqn_vs_sb3",
     "bench.dqn_variants",
     "bench.dqn_goals",
