@@ -13,6 +13,8 @@ import time
 BENCHMARKS = [
     "bench.bench_lander_env",
     "bench.bench_walker_env",
+    "bench.heuristic_parity",
+    "bench.paper_touchdown",
     "bench.dqn_vs_sb3",
     "bench.dqn_variants",
     "bench.dqn_goals",
