@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import datetime as _dt
 import json
 import os
@@ -11,8 +12,6 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
-
-import numpy as np
 
 RESULTS = Path(__file__).with_name("results.md")
 HEADER = "# rlpipe benchmark results\n\nEach section is rewritten by the script named in it.\n"
@@ -78,8 +77,8 @@ def run_experiment(
     experiment: str, seed: int, extra: tuple[str, ...] = (), best_success: bool = False
 ) -> dict:
     """Train a preset through the real `rlpipe` command (W&B off); returns its summary.json,
-    with ``best_success``: also the best greedy success rate of its evaluation curve (as
-    `rlpipe report` reads it, rlpipe.run.reading.read_metrics) under "best/success_rate"."""
+    with the validation curve under "rows" (step, eval/*, time/*) and, with ``best_success``,
+    the best validation success rate under "best/success_rate"."""
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "run"
         command = [
@@ -94,9 +93,17 @@ def run_experiment(
         ]
         subprocess.run(command, check=True, capture_output=True)
         summary = json.loads((folder / "summary.json").read_text())
+        with open(folder / "metrics.csv", newline="") as handle:  # the validation rows
+            summary["rows"] = [
+                {
+                    k: float(v)
+                    for k, v in row.items()
+                    if v and k.startswith(("step", "eval/", "time/"))
+                }
+                for row in csv.DictReader(handle)
+                if row.get("eval/mean_return")
+            ]
         if best_success:
-            from rlpipe.run.reading import read_metrics
-
-            columns, _ = read_metrics(folder)
-            summary["best/success_rate"] = float(np.nanmax(columns["eval/success_rate"]))
+            rates = [r["eval/success_rate"] for r in summary["rows"] if "eval/success_rate" in r]
+            summary["best/success_rate"] = max(rates) if rates else float("nan")
         return summary

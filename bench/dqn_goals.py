@@ -1,105 +1,128 @@
-"""DQN presets against their goals over seeds: `lander_dqn` (greedy mean >= 200 and >= 95 %
-landed), and the student paper's two tasks (../shared/seeds/001), its own agent reproduced
-faithfully against rlpipe's tuned DQN, landing success rates against the paper's 75 %.
+"""The DQN presets against their goals over 5 seeds, under the evaluation protocol (rlpipe/run/
+protocol.py): each run is the real `rlpipe train experiment=NAME seed=S`, judged on its
+delivered policy over 1000 test episodes (the final evaluation in summary.json), with Wilson
+and bootstrap 95% intervals per seed and rliable's IQM with its stratified bootstrap interval
+across seeds.
 
-    .venv/bin/python -m bench.dqn_goals [--seeds 3] [--jobs 1] [--experiments NAME ...]
+- ``lander_dqn`` (`make train`): lands >= 97% with mean return >= 250 on 5 of 5 seeds, median
+  wall clock of the whole run (the command, start to end) <= 4 minutes (issue 18).
+- ``paper_direct_landing_tuned``, ``paper_stable_control_tuned``: >= 97% success on 5 of 5.
 
-Each run is the real `rlpipe train experiment=NAME seed=S` (W&B off, no videos). Presets with a
-goal stop once their greedy evaluation over 100 episodes meets it; the faithful paper agents
-train their whole budget. `direct_tuned_before` runs the tuned direct landing with the Huber
-loss and -0.3 per step it had before (RUNS), the ablation behind those two settings. Writes its
-section of bench/results.md.
+    .venv/bin/python -m bench.dqn_goals [--seeds 5] [--jobs 1] [--experiments NAME ...]
+
+Run it alone (--jobs 1) for the wall-clock figures. Writes its section of bench/results.md.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import statistics
+import time
 from concurrent.futures import ThreadPoolExecutor
 
 from bench.common import markdown_table, run_experiment, write_section
 
-PAPER_SUCCESS = 0.75
-"""The paper's reported landing success rate (direct landing)."""
 RUNS = {
-    "lander_dqn": ("lander_dqn", ()),
-    "direct": ("paper_direct_landing", ()),
-    "direct_tuned": ("paper_direct_landing_tuned", ()),
-    "direct_tuned_before": (
-        "paper_direct_landing_tuned",
-        ("algo.loss=huber", "env.options.time_penalty=0.3"),
-    ),
-    "stable": ("paper_stable_control", ()),
-    "stable_tuned": ("paper_stable_control_tuned", ()),
+    "lander_dqn": {"success": 0.97, "return": 250.0, "minutes": 4.0},
+    "paper_direct_landing_tuned": {"success": 0.97},
+    "paper_stable_control_tuned": {"success": 0.97},
 }
-"""Run name -> (experiment, overrides). direct_tuned_before: the tuned preset with the Huber loss
-and -0.3 per step it had before 2026-12-13 (the ablation behind its loss and time penalty).
-lander_dqn with the Huber loss it had before is in the dqn_vs_sb3 section (git 1e509ac)."""
+"""Experiment -> its goal on the test episodes (and the median wall clock, in minutes)."""
 
 
-def per_seed(values: list, fmt: str) -> str:
-    return " / ".join("not met" if v is None else format(v, fmt) for v in values)
+def timed(experiment: str, seed: int) -> dict:
+    start = time.perf_counter()
+    summary = run_experiment(experiment, seed, ("eval.video_episodes=0",))
+    summary["bench/wall_s"] = time.perf_counter() - start
+    return summary
 
 
-def row(name: str, summaries: list[dict]) -> list[str]:
-    return [
-        name,
-        per_seed([s["eval/success_rate"] for s in summaries], ".0%"),
-        per_seed([s["eval/mean_return"] for s in summaries], ".1f"),
-        per_seed([s["best/success_rate"] for s in summaries], ".0%"),
-        per_seed([s.get("goal/frames") for s in summaries], ","),
-        per_seed([s.get("goal/train_seconds") for s in summaries], ".0f"),
-        per_seed([s["time/total_s"] for s in summaries], ".0f"),
-    ]
+def meets(summary: dict, goal: dict) -> bool:
+    ok = summary.get("eval/success_rate", 0.0) >= goal["success"]
+    return ok and summary["eval/mean_return"] >= goal.get("return", float("-inf"))
+
+
+def section(experiment: str, summaries: list[dict]) -> list[str]:
+    from rlpipe.analysis.seeds import iqm_interval
+
+    goal = RUNS[experiment]
+    rows = []
+    for seed, s in enumerate(summaries):
+        goal_at = f"{int(s['goal/frames']):,}" if "goal/frames" in s else "not confirmed"
+        rows.append(
+            [
+                seed,
+                f"{s['eval/success_rate']:.1%} [{s['eval/success_rate_low']:.1%}, "
+                f"{s['eval/success_rate_high']:.1%}]",
+                f"{s['eval/mean_return']:.1f} [{s['eval/mean_return_low']:.1f}, "
+                f"{s['eval/mean_return_high']:.1f}]",
+                "yes" if meets(s, goal) else "no",
+                goal_at,
+                f"{s['delivered/kind']} ({int(s['delivered/frames']):,})",
+                f"{int(s['train/frames']):,}",
+                f"{s['bench/wall_s'] / 60:.1f}",
+            ]
+        )
+    header = ["seed", "test success [Wilson 95%]", "test mean return [95%]", "meets goal"]
+    header += ["goal confirmed at", "delivered", "frames", "wall min"]
+    met = sum(meets(s, goal) for s in summaries)
+    lines = [f"### {experiment}", "", markdown_table(header, rows), ""]
+    for key, fmt, name in (
+        ("eval/success_rate", ".1%", "success"),
+        ("eval/mean_return", ".1f", "mean return"),
+    ):
+        iqm, low, high = iqm_interval([s[key] for s in summaries])
+        lines.append(f"- Test {name} across seeds: IQM {iqm:{fmt}} [{low:{fmt}}, {high:{fmt}}]")
+    wanted = f">= {goal['success']:.0%} success" + (
+        f" and mean return >= {goal['return']:g}" if "return" in goal else ""
+    )
+    lines.append(
+        f"- Goal {wanted} on {len(summaries)} of {len(summaries)} seeds: met on {met} "
+        f"({'met' if met == len(summaries) else 'NOT met'})"
+    )
+    if "minutes" in goal:
+        median = statistics.median(s["bench/wall_s"] for s in summaries) / 60
+        verdict = "met" if median <= goal["minutes"] else "NOT met"
+        lines.append(
+            f"- Median wall clock of the whole run {median:.1f} min (goal <= "
+            f"{goal['minutes']:g}): {verdict}"
+        )
+    return [*lines, ""]
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--seeds", type=int, default=3)
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--experiments", nargs="*", choices=list(RUNS), default=list(RUNS))
     parser.add_argument("--jobs", type=int, default=1, help="runs at a time (each uses a core)")
+    parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
     args = parser.parse_args()
     load_before = os.getloadavg()[0]
     jobs = [(name, seed) for name in args.experiments for seed in range(args.seeds)]
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:  # each job is a subprocess
-        futures = {
-            job: pool.submit(
-                run_experiment,
-                RUNS[job[0]][0],
-                job[1],
-                ("eval.video_episodes=0", *RUNS[job[0]][1]),
-                best_success=True,
-            )
-            for job in jobs
-        }
+        futures = {job: pool.submit(timed, *job) for job in jobs}
         summaries = {job: future.result() for job, future in futures.items()}
-    table = []
+    lines = [
+        f"Seeds 0 to {args.seeds - 1}, {args.jobs} run(s) at a time; load average "
+        f"{load_before:.2f} before, {os.getloadavg()[0]:.2f} after (2 cores: one run keeps one "
+        "busy). Test: the delivered policy (the confirmed checkpoint, else the best by "
+        "validation, else the newest) on 1000 test episodes no decision was made on. Success: "
+        "land, at rest with both feet between the flags; direct landing, the paper's soft "
+        "touchdown at the first contact; stable control, inside the scene, upright and slow to "
+        "the time limit. Wall min: the `rlpipe train` command from start to end.",
+        "",
+    ]
     for name in args.experiments:
-        experiment, extra = RUNS[name]
-        label = experiment + (f" ({', '.join(extra)})" if extra else "")
-        table.append(row(label, [summaries[name, seed] for seed in range(args.seeds)]))
-    header = ["run", "final success", "final mean return", "best evaluation"]
-    header += ["goal met at frames", "train s to goal", "run s"]
-    body = markdown_table(header, table)
-    body += (
-        f"\n\nPer seed, seeds 0 to {args.seeds - 1}. Success is the task's own test (land: at "
-        "rest on the pad; direct landing: "
-        "touchdown on the legs with |vx|, |vy| <= 30 px/s and within 11.5 deg of upright; stable "
-        "control: inside the scene, upright and slow until the time limit), greedy, over 100 "
-        "episodes on the evaluation env. Final = the run's final evaluation, 100 more episodes "
-        "after training stopped (at the goal for the tuned presets, else at the end of the "
-        "budget); best = the best point of the run's evaluation curve (the final evaluation "
-        "counts where no evaluation during training holds its step). The paper reports "
-        f"{PAPER_SUCCESS:.0%} successful landings. {args.jobs} run(s) at a time; load average "
-        f"{load_before:.2f} before, {os.getloadavg()[0]:.2f} after (2 cores), so run seconds "
-        "are those of a shared machine when jobs > 1."
-    )
-    chosen = (
-        "" if args.experiments == list(RUNS) else " --experiments " + " ".join(args.experiments)
-    )
-    command = f".venv/bin/python -m bench.dqn_goals --seeds {args.seeds} --jobs {args.jobs}{chosen}"
-    write_section("dqn_goals", body, command=command)
+        lines += section(name, [summaries[name, seed] for seed in range(args.seeds)])
+    body = "\n".join(lines)
     print(body)
+    if not args.no_write:
+        chosen = (
+            "" if args.experiments == list(RUNS) else " --experiments " + " ".join(args.experiments)
+        )
+        command = f".venv/bin/python -m bench.dqn_goals --seeds {args.seeds} --jobs {args.jobs}"
+        write_section("dqn_goals", body, command=command + chosen)
 
 
 if __name__ == "__main__":

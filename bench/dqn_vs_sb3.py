@@ -1,14 +1,18 @@
-"""rlpipe's DQN against Stable-Baselines3's DQN on Gymnasium's LunarLander-v3 (Box2D), same
-machine, same run, 3 seeds each; plus rlpipe's time to solve the MuJoCo lander.
+"""rlpipe's DQN against Stable-Baselines3's DQN on Gymnasium's LunarLander-v3 (Box2D), like for
+like: the same frame budgets (the RL Zoo's 100k, and 300k), the same evaluation protocol
+(rlpipe/run/protocol.py for both: validation every 10k frames on the same 100 episodes, the best
+checkpoint, goals confirmed on 1000 fresh held-out episodes, the delivered policy on the same
+1000 test episodes), 5 seeds each, interleaved seed by seed on the same machine, training clocks
+stopped during evaluation in both.
 
-SB3 runs with the RL Zoo's tuned hyperparameters for LunarLander (n_timesteps 1e5, lr 6.3e-4,
-batch 128, buffer 50000, learning_starts 0, gamma 0.99, target_update_interval 250,
-train_freq 4, gradient_steps -1, exploration_fraction 0.12, exploration_final_eps 0.1,
-net_arch [256, 256]). Both are evaluated the same way: every EVAL_EVERY frames, the greedy
-policy's mean return over 100 episodes; the clocks stop during evaluation, so "train s to 200"
-is training wall clock only (the total, evaluations included, is reported beside it).
+SB3 runs with the RL Zoo's tuned hyperparameters (bench/sb3_protocol.py: lr 6.3e-4, batch 128,
+buffer 50000, train_freq 4, gradient_steps -1, target_update_interval 250, exploration 0.12 of
+the budget to 0.1, net_arch [256, 256]); rlpipe with lunarlander_box2d_dqn, which trains its whole
+budget here (eval.stop_at_goal=false). Writes its section of bench/results.md, the curves
+(dqn_vs_sb3.png: IQM and 95% interval of the validation return against frames and against
+training seconds) and the raw figures (dqn_vs_sb3.json).
 
-    .venv/bin/python -m bench.dqn_vs_sb3 [--seeds 3]
+    .venv/bin/python -m bench.dqn_vs_sb3 [--seeds 5] [--budgets 100000 300000]
 """
 
 from __future__ import annotations
@@ -16,181 +20,173 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import statistics
-import time
 from pathlib import Path
+
+import numpy as np
 
 from bench.common import markdown_table, run_experiment, write_section
 
+EXPERIMENT = "lunarlander_box2d_dqn"
 GOAL = 200.0
-EVAL_EVERY = 10_000
-EVAL_EPISODES = 100
-SB3_FRAMES = 100_000
-ZOO = dict(
-    learning_rate=6.3e-4,
-    batch_size=128,
-    buffer_size=50_000,
-    learning_starts=0,
-    gamma=0.99,
-    target_update_interval=250,
-    train_freq=4,
-    gradient_steps=-1,
-    exploration_fraction=0.12,
-    exploration_final_eps=0.1,
-    policy_kwargs=dict(net_arch=[256, 256]),
-)
+HERE = Path(__file__).parent
 
 
-def run_sb3(seed: int) -> dict:
-    """SB3's DQN with the Zoo's settings, greedy evaluation every EVAL_EVERY steps."""
-    import torch
-    from stable_baselines3 import DQN
-    from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.evaluation import evaluate_policy
-
-    torch.set_num_threads(1)
-    eval_env = make_vec_env("LunarLander-v3", n_envs=10, seed=10_000 + seed)
-    result = {"goal_frames": None, "goal_train_s": None, "goal_total_s": None}
-
-    class Evaluate(BaseCallback):
-        def __init__(self):
-            super().__init__()
-            self.eval_s, self.start = 0.0, time.perf_counter()
-
-        def _on_step(self) -> bool:
-            if self.num_timesteps % EVAL_EVERY == 0:
-                t0 = time.perf_counter()
-                mean, _ = evaluate_policy(
-                    self.model, eval_env, n_eval_episodes=EVAL_EPISODES, deterministic=True
-                )
-                self.eval_s += time.perf_counter() - t0
-                result.setdefault("curve", []).append((self.num_timesteps, float(mean)))
-                if mean >= GOAL and result["goal_frames"] is None:
-                    total = time.perf_counter() - self.start
-                    result.update(
-                        goal_frames=self.num_timesteps,
-                        goal_total_s=total,
-                        goal_train_s=total - self.eval_s,
-                    )
-            return True
-
-    env = make_vec_env("LunarLander-v3", n_envs=1, seed=seed)
-    model = DQN("MlpPolicy", env, seed=seed, verbose=0, device="cpu", **ZOO)
-    callback = Evaluate()
-    model.learn(total_timesteps=SB3_FRAMES, callback=callback)
-    total = time.perf_counter() - callback.start
-    result.update(
-        total_s=total,
-        train_s=total - callback.eval_s,
-        final_return=result["curve"][-1][1],
-        frames=SB3_FRAMES,
-    )
-    return result
+def run_rlpipe(seed: int, frames: int) -> dict:
+    extra = (f"collector.total_frames={frames}", "eval.stop_at_goal=false")
+    return run_experiment(EXPERIMENT, seed, ("eval.video_episodes=0", *extra))
 
 
-def run_rlpipe(experiment: str, seed: int, extra: list[str]) -> dict:
-    """An rlpipe run through its CLI; the figures come from its summary.json."""
-    s = run_experiment(experiment, seed, tuple(extra))
-    return {
-        "goal_frames": s.get("goal/frames"),
-        "goal_train_s": s.get("goal/train_seconds"),
-        "goal_total_s": s.get("goal/seconds"),
-        "total_s": s["time/total_s"],
-        "final_return": s["eval/mean_return"],
-        "frames": s["train/frames"],
-        "success_rate": s.get("eval/success_rate"),
-    }
+def run_sb3(seed: int, frames: int) -> dict:
+    from bench.sb3_protocol import run_sb3 as run
+
+    return run(seed, frames)
 
 
-def _median(values):
-    known = [v for v in values if v is not None]
-    return statistics.median(known) if len(known) == len(values) else None
+LIBRARIES = {"rlpipe": run_rlpipe, "SB3 (RL Zoo)": run_sb3}
 
 
-def _fmt(value, digits=0):
-    return "not reached" if value is None else f"{value:.{digits}f}"
+def _fmt_interval(s: dict, key: str, fmt: str) -> str:
+    return f"{s[key]:{fmt}} [{s[key + '_low']:{fmt}}, {s[key + '_high']:{fmt}}]"
+
+
+def _solve(s: dict) -> str:
+    if "goal/frames" not in s:
+        return "not confirmed"
+    return f"{int(s['goal/frames']):,} frames, {s['goal/train_seconds']:.0f} s"
+
+
+def tables(results: dict) -> tuple[str, list[str], dict]:
+    """The per-run table, the aggregate lines and the goal figures."""
+    from rlpipe.analysis.seeds import iqm_interval, probability_of_improvement
+
+    rows, lines, figures = [], [], {}
+    for (budget, library), runs in results.items():
+        for seed, s in enumerate(runs):
+            rows.append(
+                [
+                    f"{budget:,}",
+                    library,
+                    seed,
+                    _fmt_interval(s, "eval/mean_return", ".1f"),
+                    "yes" if s["eval/mean_return"] >= GOAL else "no",
+                    _solve(s),
+                    f"{s['time/train_s']:.0f}",
+                    f"{s['delivered/kind']} ({int(s['delivered/frames']):,})",
+                ]
+            )
+        finals = [s["eval/mean_return"] for s in runs]
+        iqm, low, high = iqm_interval(finals)
+        train_s = float(np.median([s["time/train_s"] for s in runs]))
+        confirmed = sum("goal/frames" in s for s in runs)
+        figures[budget, library] = {"iqm": iqm, "train_s": train_s, "confirmed": confirmed}
+        lines.append(
+            f"- {budget:,} frames, {library}: final test return IQM {iqm:.1f} [{low:.1f}, "
+            f"{high:.1f}] over {len(runs)} seeds (mean {np.mean(finals):.1f}, sd "
+            f"{np.std(finals, ddof=1):.1f}); {confirmed} of {len(runs)} seeds with a confirmed "
+            f"solve; median training {train_s:.0f} s"
+        )
+    for budget in sorted({b for b, _ in results}):
+        ours, theirs = results[budget, "rlpipe"], results[budget, "SB3 (RL Zoo)"]
+        p, low, high = probability_of_improvement(
+            [s["eval/mean_return"] for s in ours], [s["eval/mean_return"] for s in theirs]
+        )
+        lines.append(
+            f"- {budget:,} frames: P(rlpipe > SB3) on the final test return {p:.2f} "
+            f"[{low:.2f}, {high:.2f}]"
+        )
+    header = ["budget", "library", "seed", "final test return [95%]", ">= 200", "confirmed solve"]
+    header += ["training s", "delivered"]
+    return markdown_table(header, rows), lines, figures
+
+
+def goals(figures: dict, budgets: list[int]) -> list[str]:
+    out = []
+    if 100_000 in budgets:
+        ours, theirs = figures[100_000, "rlpipe"], figures[100_000, "SB3 (RL Zoo)"]
+        margin = ours["iqm"] - theirs["iqm"]
+        ratio = ours["train_s"] / theirs["train_s"]
+        verdict = "met" if margin >= 50 and ratio <= 0.5 else "NOT met"
+        out.append(
+            f"- At 100k frames: rlpipe's IQM final return {margin:+.1f} against SB3's (goal >= "
+            f"+50) at {ratio:.2f}x its median training wall clock (goal <= 0.5): {verdict}"
+        )
+    if 300_000 in budgets:
+        solved = figures[300_000, "rlpipe"]["confirmed"]
+        verdict = "met" if solved == 5 else "NOT met"
+        out.append(
+            f"- A confirmed solve (>= 200 on 1000 held-out episodes) within 300k frames: "
+            f"{solved} of 5 seeds (goal 5 of 5): {verdict}"
+        )
+    return out
+
+
+def plot(results: dict, path: Path) -> None:
+    from rlpipe.analysis import plots
+    from rlpipe.analysis.groups import iqm_band
+
+    budgets = sorted({b for b, _ in results})
+    figure, axes = plots.new_figure(12.0, 3.6 * len(budgets), ncols=2, nrows=len(budgets),
+                                    squeeze=False)  # fmt: skip
+    for row, budget in zip(axes, budgets):
+        for k, library in enumerate(["rlpipe", "SB3 (RL Zoo)"]):
+            runs = results[budget, library]
+            for ax, clock in zip(row, ("step", "time/train_s")):
+                validations = [[r for r in s["rows"] if "eval/mean_return" in r] for s in runs]
+                curves = [
+                    (np.array([r[clock] for r in rows]),
+                     np.array([r["eval/mean_return"] for r in rows]))
+                    for rows in validations
+                ]  # fmt: skip
+                band = iqm_band(curves)
+                plots.draw_band(ax, band, library, plots.COLORS[k])
+                ax.set_xlabel("frames" if clock == "step" else "training seconds")
+                ax.set_ylabel("validation return")
+                ax.axhline(GOAL, color="grey", linestyle=":")
+                ax.set_title(f"{budget:,}-frame budget")
+                ax.grid(alpha=0.3)
+                ax.legend(fontsize="small")
+    plots.save(figure, path)
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--seeds", type=int, default=3)
-    parser.add_argument("--skip-sb3", action="store_true")
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--budgets", type=int, nargs="+", default=[100_000, 300_000])
+    parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
     args = parser.parse_args()
-    seeds = range(args.seeds)
-    rows, table = {}, []
-    box2d = ["eval.every_frames=10000", "eval.stop_at_goal=true"]
-    runs = {
-        "rlpipe lunarlander_box2d_dqn": lambda seed: run_rlpipe(
-            "lunarlander_box2d_dqn", seed, box2d
-        ),
-        "SB3 DQN (RL Zoo)": None if args.skip_sb3 else run_sb3,
-        "rlpipe lander_dqn (MuJoCo)": lambda seed: run_rlpipe("lander_dqn", seed, []),
-    }
-    loads = []
-    for seed in seeds:  # interleaved by seed, so that compared runs meet the same load
-        for name, run in runs.items():
-            if run is not None:
-                rows.setdefault(name, []).append(run(seed))
-                loads.append(os.getloadavg()[1])
-    for name, results in rows.items():
-        for seed, r in zip(seeds, results):
-            table.append(
-                [
-                    name,
-                    seed,
-                    _fmt(r["goal_frames"]),
-                    _fmt(r["goal_train_s"]),
-                    _fmt(r["goal_total_s"]),
-                    _fmt(r["total_s"]),
-                    _fmt(r["final_return"], 1),
-                ]
-            )
-        table.append(
-            [
-                f"**{name} median**",
-                "",
-                _fmt(_median([r["goal_frames"] for r in results])),
-                _fmt(_median([r["goal_train_s"] for r in results])),
-                _fmt(_median([r["goal_total_s"] for r in results])),
-                _fmt(_median([r["total_s"] for r in results])),
-                "",
-            ]
-        )
-    body = markdown_table(
+    results: dict = {}
+    loads = [os.getloadavg()[0]]
+    for seed in range(args.seeds):  # interleaved: compared runs meet the same load
+        for budget in args.budgets:
+            for library, run in LIBRARIES.items():
+                results.setdefault((budget, library), []).append(run(seed, budget))
+                loads.append(os.getloadavg()[0])
+                print(f"[dqn_vs_sb3] seed {seed}, {budget} frames, {library} done", flush=True)
+    table, lines, figures = tables(results)
+    (HERE / "dqn_vs_sb3.json").write_text(
+        json.dumps({f"{b} {lib}": runs for (b, lib), runs in results.items()}, indent=1)
+    )
+    plot(results, HERE / "dqn_vs_sb3.png")
+    body = "\n\n".join(
         [
-            "run",
-            "seed",
-            "frames to 200",
-            "train s to 200",
-            "total s to 200",
-            "run s",
-            "final return",
-        ],
-        table,
-    )
-    body += (
-        f"\n\nLoad average (5 min) after each run: {min(loads):.1f} to {max(loads):.1f} "
-        f"(2 cores; each run alone keeps about one busy, so above about 1.5 other work shared "
-        f"the machine)."
-    )
-    sb3 = rows.get("SB3 DQN (RL Zoo)")
-    if sb3:
-        ours = _median([r["goal_train_s"] for r in rows["rlpipe lunarlander_box2d_dqn"]])
-        theirs = _median([r["goal_train_s"] for r in sb3])
-        reference = theirs if theirs is not None else _median([r["train_s"] for r in sb3])
-        what = "time to 200" if theirs is not None else "whole 100k-step run (never reached 200)"
-        ratio = None if ours is None else ours / reference
-        body += (
-            f"\n\nGoal: rlpipe reaches 200 in at most half of SB3's wall clock. SB3's "
-            f"median {what}: {reference:.0f} s of training; rlpipe's median time to 200: "
-            f"{_fmt(ours)} s; ratio {_fmt(ratio, 2)} (goal <= 0.5)."
-        )
-    (Path(__file__).with_name("dqn_vs_sb3.json")).write_text(json.dumps(rows, indent=1))
-    write_section(
-        "dqn_vs_sb3", body, command="make bench (or .venv/bin/python -m bench.dqn_vs_sb3)"
+            f"{args.seeds} seeds per library and budget, run one after the other (one run at a "
+            f"time), load average {min(loads):.2f} to {max(loads):.2f} between runs (2 cores: a "
+            "run keeps one busy). Final test return: the delivered policy (confirmed, else best "
+            "by validation, else newest) on the same 1000 test episodes for both libraries, with "
+            "its bootstrap 95% interval; across seeds the IQM with rliable's stratified bootstrap "
+            "interval. Training seconds leave out evaluation for both.",
+            table,
+            "\n".join(lines),
+            "Goals (issue 18):\n\n" + "\n".join(goals(figures, args.budgets)),
+            "![curves](dqn_vs_sb3.png)",
+        ]
     )
     print(body)
+    if not args.no_write:
+        command = ".venv/bin/python -m bench.dqn_vs_sb3 --seeds {} --budgets {}".format(
+            args.seeds, " ".join(map(str, args.budgets))
+        )
+        write_section("dqn_vs_sb3", body, command=command)
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import dataclasses
 import os
 import time
 
@@ -48,12 +49,17 @@ def transitions(cfg, count: int):
     return data
 
 
-def rlpipe_step(cfg, data):
+def rlpipe_step(cfg, data, prioritized: bool | None = None):
+    """rlpipe's Learner.step on a sample of its replay buffer (``prioritized``: override the
+    preset's choice, to price the NumPy segment trees)."""
+    algo = (
+        cfg.algo if prioritized is None else dataclasses.replace(cfg.algo, prioritized=prioritized)
+    )
     env = worlds.make_env(cfg.env, num_envs=1, seed=0)
-    actor = nets.q_actor(cfg.algo, env)
-    buffer = replay.replay_buffer(cfg.algo, BUFFER)
+    actor = nets.q_actor(algo, env)
+    buffer = replay.replay_buffer(algo, BUFFER)
     buffer.extend(data)
-    learner = Learner(cfg.algo, actor, buffer)
+    learner = Learner(algo, actor, buffer)
     return lambda: learner.step(buffer.sample())
 
 
@@ -124,8 +130,11 @@ def measure(threads: int, updates: int, rounds: int) -> dict[str, float]:
     torch.set_num_threads(threads)
     cfg = compose_run([f"experiment={EXPERIMENT}"]).cfg
     data = transitions(cfg, BUFFER)
+    kind = "prioritized" if cfg.algo.prioritized else "uniform"
+    other = "uniform" if cfg.algo.prioritized else "prioritized (NumPy segment trees)"
     steps = {
-        "rlpipe (Learner.step)": rlpipe_step(cfg, data),
+        f"rlpipe (Learner.step), {kind} replay as the preset": rlpipe_step(cfg, data),
+        f"rlpipe (Learner.step), {other} replay": rlpipe_step(cfg, data, not cfg.algo.prioritized),
         "bare PyTorch, eager": bare_step(cfg, data, "no"),
         "bare PyTorch, compiled loss": bare_step(cfg, data, "loss"),
         "bare PyTorch, compiled step": bare_step(cfg, data, "step"),
@@ -158,7 +167,7 @@ def main() -> None:
         reference = max(v for k, v in best.items() if k.startswith("bare"))
         for name, value in best.items():
             rows.append([threads, name, f"{value:,.0f}", f"{value / reference:.0%}"])
-        ours = best["rlpipe (Learner.step)"]
+        ours = next(v for k, v in best.items() if k.endswith("as the preset"))
         verdict = "met" if ours >= 0.8 * reference else "NOT met"
         goals.append(f"{threads} thread(s): rlpipe {ours / reference:.0%} of the fastest bare loop "
                      f"(goal >= 80%: {verdict})")  # fmt: skip
@@ -170,8 +179,9 @@ def main() -> None:
             f"updates, {EXPERIMENT}'s learner: dueling {list(algo.hidden)}, batch "
             f"{algo.batch_size}, {algo.n_step}-step double DQN, L2 loss, Adam (lr {algo.lr}), "
             f"gradient norm clipped at {algo.max_grad_norm}, soft target update tau {algo.tau}, "
-            f"a buffer of {BUFFER:,} transitions (rlpipe: prioritized, alpha {algo.alpha}; bare: "
-            f"uniform), rlpipe's loss compiled: {algo.compile}. Load average "
+            f"a buffer of {BUFFER:,} transitions (prioritized: alpha {algo.alpha}; the bare loop "
+            f"samples uniformly), rlpipe's loss compiled: {algo.compile}. The goal compares "
+            "the preset's learner with the fastest bare loop. Load average "
             f"{load_before:.2f} before and {load_after:.2f} after (2 cores).",
             markdown_table(["threads", "learner", "updates/s", "of the fastest bare loop"], rows),
             "\n".join(f"- {g}" for g in goals),

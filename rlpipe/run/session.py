@@ -139,7 +139,9 @@ class Session:
                 (prefix + "/" + k.removeprefix("eval/") if k.startswith("eval/") else k): v
                 for k, v in figures.items()
             }
-        self.log({**figures, "time/elapsed_s": self.elapsed()}, frames)
+        elapsed = self.elapsed()
+        clocks = {"time/elapsed_s": elapsed, "time/train_s": elapsed - self.eval_seconds}
+        self.log({**figures, **clocks}, frames)
 
     def save(
         self,
