@@ -240,3 +240,24 @@ def test_the_best_checkpoint_is_kept_beside_the_latest(tmp_path):
     summary = json.loads((folder / "summary.json").read_text())
     assert summary["delivered/kind"] == "best" and summary["delivered/frames"] == best["frames"]
     assert np.isfinite(summary["eval/mean_return_low"])
+
+
+def test_the_lab_criterion_is_checked_at_every_episode_end():
+    """The last-100 average is checked after each episode in the order they ended, and the
+    frame is the one that episode ended on (not the next log row's)."""
+    from rlpipe.parts.episodes import Window
+
+    window = Window(solve_at=1.0)
+    n, t = 2, 150
+    done = torch.zeros(n, t, 1, dtype=torch.bool)
+    done[0, ::3] = True  # env 0 ends an episode every 3 steps, env 1 every 2
+    done[1, 1::2] = True
+    reward = torch.zeros(n, t, 1)
+    reward[0, ::3] = 3.0  # env 0's episodes return 3, env 1's 0
+    batch = TensorDict({"next": {"done": done, "episode_reward": reward}}, [n, t])
+    window.add_episodes(batch, frames_before=1000)
+    ends = sorted([(k, 0) for k in range(0, t, 3)] + [(k, 1) for k in range(1, t, 2)])
+    returns = [3.0 if env == 0 else 0.0 for _, env in ends]
+    first = next(i for i in range(99, len(returns)) if np.mean(returns[i - 99 : i + 1]) >= 1.0)
+    assert window.solved == (first + 1, 1000 + (ends[first][0] + 1) * n)
+    assert window.episodes == len(ends)

@@ -98,7 +98,7 @@ def train(session) -> dict:
     minibatches = minibatch_buffer(algo, cfg.collector.frames_per_batch)
     for batch in run.collector:
         frames += batch.numel()
-        run.progress["episodes"] += run.window.add_episodes(batch)
+        run.progress["episodes"] += run.window.add_episodes(batch, frames - batch.numel())
         lr = algo.lr * max(1 - frames / total, 0.0) if algo.anneal_lr else algo.lr
         for group in run.optim.param_groups:
             group["lr"] = lr

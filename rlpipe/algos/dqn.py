@@ -92,7 +92,7 @@ def train(session) -> dict:
     loss, optim = learner.loss, learner.optim
     stacks = EpisodeStacks() if algo.train_on == "episode_end" else None
     progress = {"frames": session.start_frames, "episodes": 0, "updates": 0, "debt": 0.0}
-    window = Window()
+    window = Window(session.solve_at)
     if session.resume_state is not None:
         with session.restoring():
             saved = session.resume_state
@@ -122,7 +122,7 @@ def train(session) -> dict:
 
     for batch in collector:
         frames += batch.numel()
-        progress["episodes"] += window.add_episodes(batch)
+        progress["episodes"] += window.add_episodes(batch, frames - batch.numel())
         learning = frames > cfg.collector.init_random_frames
         if stacks is not None:
             for episode in stacks.push(batch):

@@ -64,7 +64,7 @@ def start(session, env, actor, critic, loss, reference=None) -> OnPolicyRun:
     params = list(loss.parameters())
     optim = torch.optim.Adam(params, lr=session.cfg.algo.lr)
     progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
-    window = Window()
+    window = Window(session.solve_at)
     if session.resume_state is not None:
         with session.restoring():
             restore(session.resume_state, actor, critic, optim, progress, window)

@@ -59,6 +59,13 @@ def check_compatible(cfg: RunConfig) -> None:
             "null unless the algorithm measures a reference on a finite world (reinforce)",
             f"does not fit algo {cfg.algo.name} on env {cfg.env.name}",
         )
+    if cfg.eval.goal_on == "train_last_100" and algo in (DP, LEARNER):
+        raise ConfigError(
+            "eval.goal_on",
+            "train_last_100",
+            "eval for the dynamic-programming and tabular runs (they keep no training returns)",
+            f"does not fit algo {cfg.algo.name}",
+        )
     _check_collection(cfg)
     if cfg.env.name == "gym":
         import gymnasium as gym

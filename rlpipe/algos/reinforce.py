@@ -70,7 +70,7 @@ def train(session) -> dict:
     stacks, finished = EpisodeStacks(), []
     for batch in run.collector:
         frames += batch.numel()
-        progress["episodes"] += window.add_episodes(batch)
+        progress["episodes"] += window.add_episodes(batch, frames - batch.numel())
         finished += stacks.push(batch)
         if len(finished) >= algo.episodes_per_update:
             with bookkeeping.at_frame(frames):

@@ -15,33 +15,58 @@ RECENT_EPISODES = 100
 
 
 class Window:
-    """Training statistics since the last log row, and the last 100 episode returns."""
+    """Training statistics since the last log row, and the last 100 episode returns.
 
-    def __init__(self):
+    With a ``solve_at`` return, the lecture lab's "solved" is checked at every episode's end:
+    ``solved`` becomes (episodes, frames) of the first episode after which the last 100 average
+    at least that much (episodes in the order they ended; frames where that episode ended)."""
+
+    def __init__(self, solve_at: float | None = None):
         self.values: dict[str, list[float]] = {}
         self.returns: list[float] = []
         self.lengths: list[float] = []
         self.successes: list[bool] = []
         self.recent: deque[float] = deque(maxlen=RECENT_EPISODES)
+        self.solve_at, self.solved = solve_at, None
+        self.episodes = 0
 
     def add(self, metrics: dict) -> None:
         for key, value in metrics.items():
             self.values.setdefault(key, []).append(float(value))
 
-    def add_episodes(self, batch) -> int:
-        """Record the episodes that end in ``batch``; returns how many did."""
+    def add_episodes(self, batch, frames_before: int = 0) -> int:
+        """Record the episodes that end in ``batch`` (collected after ``frames_before``
+        frames); returns how many did."""
         done = batch["next", "done"].squeeze(-1)
         count = int(done.sum())
         if count:
             returns = batch["next", "episode_reward"].squeeze(-1)[done].tolist()
             self.returns += returns
-            self.recent.extend(returns)
+            if self.solve_at is None or self.solved is not None:
+                self.recent.extend(returns)
+            else:
+                self._check_solved(batch, done, frames_before)
+            self.episodes += count
             keys = batch.keys(True)
             if ("next", "step_count") in keys:
                 self.lengths += batch["next", "step_count"].squeeze(-1)[done].float().tolist()
             if ("next", "success") in keys:
                 self.successes += batch["next", "success"].squeeze(-1)[done].tolist()
         return count
+
+    def _check_solved(self, batch, done, frames_before: int) -> None:
+        """Add the batch's episodes to the last 100 in the order they ended, checking the
+        average after each."""
+        where = done.nonzero()  # [..., t] of each end, in row order
+        order = torch.argsort(where[:, -1], stable=True)
+        returns = batch["next", "episode_reward"].squeeze(-1)
+        per_step = done[..., 0].numel()  # frames a time step of the batch holds
+        for k, position in enumerate(where[order].tolist()):
+            self.recent.append(float(returns[tuple(position)]))
+            full = self.solved is None and len(self.recent) == RECENT_EPISODES
+            if full and float(np.mean(self.recent)) >= self.solve_at:
+                frames = frames_before + (position[-1] + 1) * per_step
+                self.solved = (self.episodes + k + 1, frames)
 
     def flush(self) -> dict[str, float]:
         out = {k: float(np.mean(v)) for k, v in self.values.items()}

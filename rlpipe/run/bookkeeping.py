@@ -105,6 +105,10 @@ class Bookkeeping:
         self.reference = reference or {}
         self.protocol = Protocol(session, self.state)
         self.schedule = Schedule(session.cfg, progress["frames"])
+        crossing = session.first_crossing
+        if "solved/episodes" in crossing:  # a resumed run: solved before
+            window.solved = (crossing["solved/episodes"], crossing["solved/frames"])
+        self.solved_seen = window.solved is not None
         self.tick, self.tick_frames = time.perf_counter(), progress["frames"]
         self.validated_at: int | None = None
 
@@ -127,9 +131,13 @@ class Bookkeeping:
                 "train/episodes": self.progress["episodes"],
                 "time/fps": (frames - self.tick_frames) / (now - self.tick),
             }
-            solved = session.log(row, frames)
+            session.log(row, frames)
             self.tick, self.tick_frames = now, frames
-            if solved and not self.protocol.confirmed:  # the lab's criterion: confirm it
+        if self.window.solved is not None and not self.solved_seen:  # the lab's criterion
+            self.solved_seen = True
+            episodes, at = self.window.solved
+            session.first_crossing.update({"solved/episodes": episodes, "solved/frames": at})
+            if not self.protocol.confirmed:
                 self.protocol.confirm(self.actor, frames, self._extra())
         if self.schedule.due("eval", frames):
             self.validate(frames)

@@ -115,20 +115,16 @@ class Session:
             self.eval_seconds += time.perf_counter() - t0
 
     # ------------------------------------------------------------ reporting
-    def log(self, metrics: dict[str, float], frames: int) -> bool:
-        """Record metrics at ``frames``; True if the mean return of the last 100 training
-        episodes meets the goal where that is the criterion (eval.goal_on=train_last_100: the
-        lecture lab's "solved"; its policy is then confirmed on held-out episodes)."""
+    @property
+    def solve_at(self) -> float | None:
+        """The training return whose last-100 average is the lecture lab's "solved"
+        (eval.goal_on=train_last_100: its policy is then confirmed on held-out episodes)."""
+        return self.goal_return if self.cfg.eval.goal_on == "train_last_100" else None
+
+    def log(self, metrics: dict[str, float], frames: int) -> None:
+        """Record metrics at ``frames``."""
         self.tracker.log(metrics, frames)
         self.tracker.progress(frames)
-        ev, key = self.cfg.eval, "train/return_last_100"
-        if ev.goal_on != "train_last_100" or self.goal_return is None or key not in metrics:
-            return False
-        solved = metrics[key] >= self.goal_return
-        if solved and "solved/frames" not in self.first_crossing:
-            self.first_crossing["solved/frames"] = frames
-            self.first_crossing["solved/episodes"] = metrics.get("train/episodes")
-        return solved
 
     def record(self, figures: dict[str, float], frames: int, prefix: str | None = None) -> None:
         """Log evaluation figures at ``frames``; ``prefix`` renames their eval/* keys (final/*

@@ -108,9 +108,7 @@ def train_learner(session) -> dict:
     )
     validated = None
     for frames, metrics in steps:
-        solved = session.log(metrics, frames)
-        if solved and not protocol.confirmed:
-            protocol.confirm(_greedy(cfg, learner, reference), frames)
+        session.log(metrics, frames)
         if frames >= next_eval:
             next_eval = _next(frames, cfg.eval.every_frames)
             distance = learners.distance(learner.result(), reference, "eval")
