@@ -18,6 +18,8 @@ BENCHMARKS = [
     "bench.dqn_vs_sb3",
     "bench.dqn_variants",
     "bench.dqn_goals",
+    "bench.learner",
+    "bench.paper_ladder",
     "bench.pg_learning",
     "bench.scaling",
     "bench.soak",
