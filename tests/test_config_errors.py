@@ -70,7 +70,9 @@ BAD_EVAL = [
     ([], ["run folder"]),
     (["RUN", "episodes=0"], ["episodes", "0", ">= 1"]),
     (["RUN", "episodes=many"], ["episodes", "many", "integer"]),
-    (["RUN", "colour=red"], ["colour", "episodes, video"]),
+    (["RUN", "colour=red"], ["colour", "episodes, video, checkpoint"]),
+    (["RUN", "checkpoint=newest"], ["checkpoint", "newest", "delivered, latest, best, confirmed"]),
+    (["RUN", "checkpoint=123"], ["no 123 checkpoint", "frame count"]),
 ]
 
 
