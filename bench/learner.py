@@ -49,15 +49,16 @@ def transitions(cfg, count: int):
     return data
 
 
-def rlpipe_step(cfg, data, prioritized: bool | None = None):
+def rlpipe_step(cfg, data, prioritized: bool | None = None, prefetch: int = 0):
     """rlpipe's Learner.step on a sample of its replay buffer (``prioritized``: override the
-    preset's choice, to price the NumPy segment trees)."""
+    preset's choice, to price the NumPy segment trees; ``prefetch``: TorchRL's sampling ahead
+    in a thread)."""
     algo = (
         cfg.algo if prioritized is None else dataclasses.replace(cfg.algo, prioritized=prioritized)
     )
     env = worlds.make_env(cfg.env, num_envs=1, seed=0)
     actor = nets.q_actor(algo, env)
-    buffer = replay.replay_buffer(algo, BUFFER)
+    buffer = replay.replay_buffer(algo, BUFFER, prefetch=prefetch)
     buffer.extend(data)
     learner = Learner(algo, actor, buffer)
     return lambda: learner.step(buffer.sample())
@@ -135,6 +136,9 @@ def measure(threads: int, updates: int, rounds: int) -> dict[str, float]:
     steps = {
         f"rlpipe (Learner.step), {kind} replay as the preset": rlpipe_step(cfg, data),
         f"rlpipe (Learner.step), {other} replay": rlpipe_step(cfg, data, not cfg.algo.prioritized),
+        f"rlpipe (Learner.step), {kind} replay, 3 batches prefetched": rlpipe_step(
+            cfg, data, prefetch=3
+        ),
         "bare PyTorch, eager": bare_step(cfg, data, "no"),
         "bare PyTorch, compiled loss": bare_step(cfg, data, "loss"),
         "bare PyTorch, compiled step": bare_step(cfg, data, "step"),

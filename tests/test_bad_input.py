@@ -41,6 +41,8 @@ BAD_CONFIG = [
         ["algo.minibatch_size", "100000", "frames_per_batch"],
     ),
     (["experiment=walker_reinforce", "env.start=42"], ["env.start", "42", "allowed"]),
+    ([DQN, "device=tpu"], ["device", "tpu", "cpu, cuda, auto"]),
+    (["experiment=walker_reinforce", "device=auto"], ["device", "cpu for algo reinforce"]),
     # list- and dict-valued keys
     ([DQN, "algo.hidden=[]"], ["algo.hidden", "[]", "non-empty list of integers"]),
     ([DQN, "algo.hidden=[[64,64]]"], ["algo.hidden", "[[64, 64]]", "list of integers"]),
@@ -278,3 +280,11 @@ def test_malformed_finite_mdp_is_one_clear_value_error(name, kwargs, words):
     assert "\n" not in message
     for word in words:
         assert word in message, (word, message)
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="a GPU is here")
+def test_cuda_asked_for_without_a_gpu_is_one_line(in_tmp, capsys):
+    code = cli("train", DQN, "device=cuda", f"run_dir={in_tmp / 'run'}")
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "no GPU" in err[0], err
+    assert not (in_tmp / "run").exists()

@@ -85,9 +85,10 @@ class Learner:
 def train(session) -> dict:
     cfg, algo = session.cfg, session.cfg.algo
     env = worlds.training_env(cfg)
-    actor = nets.q_actor(algo, env)
-    explore = exploration.egreedy(algo, env)
-    replay_buffer = replay.replay_buffer(algo, cfg.collector.total_frames)
+    device = worlds.learner_device(cfg)  # the learner's; the worlds step on the CPU
+    actor = nets.q_actor(algo, env).to(device)
+    explore = exploration.egreedy(algo, env).to(device)
+    replay_buffer = replay.replay_buffer(algo, cfg.collector.total_frames, device=device)
     learner = Learner(algo, actor, replay_buffer)
     loss, optim = learner.loss, learner.optim
     stacks = EpisodeStacks() if algo.train_on == "episode_end" else None
@@ -102,12 +103,12 @@ def train(session) -> dict:
     # own done flags (the windows' flags mark an episode's end up to n times).
     n_step = replay.NStepReturns(algo.gamma, algo.n_step) if algo.n_step > 1 else None
     policy = TensorDictSequential(actor, explore)
-    collector = collectors.collector(cfg, env, policy, progress)
+    collector = collectors.collector(cfg, env, policy, progress, device)
     weights = collectors.WeightSync(cfg.collector, collector, policy)
     frames = progress["frames"]
     books = bookkeeping.Bookkeeping(
         session,
-        actor,
+        worlds.OnDevice(actor, device),
         window,
         progress,
         lambda at: state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, at),

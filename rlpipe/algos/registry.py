@@ -8,6 +8,7 @@ and the command line read it; nothing below does.
 
 from __future__ import annotations
 
+import torch
 from torchrl.envs import EnvBase
 
 from rlpipe.config import Composed, ConfigError, RunConfig
@@ -66,6 +67,19 @@ def check_compatible(cfg: RunConfig) -> None:
             "eval for the dynamic-programming and tabular runs (they keep no training returns)",
             f"does not fit algo {cfg.algo.name}",
         )
+    if cfg.device != "cpu" and cfg.algo.name != "dqn":
+        raise ConfigError(
+            "device", cfg.device, f"cpu for algo {cfg.algo.name}", "serves algo dqn only (so far)"
+        )
+    if cfg.device != "cpu" and cfg.collector.remote:
+        raise ConfigError(
+            "device",
+            cfg.device,
+            "cpu with collector.workers > 1 or backend ray",
+            "is for a learner that collects in its own process (so far)",
+        )
+    if cfg.device == "cuda" and not torch.cuda.is_available():
+        raise ConfigError("device", "cuda", "cpu or auto (PyTorch finds no GPU here)", "is absent")
     _check_collection(cfg)
     if cfg.env.name == "gym":
         import gymnasium as gym

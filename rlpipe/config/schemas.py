@@ -388,6 +388,9 @@ class RunConfig(Schema):
     """A run folder to continue from its latest checkpoint."""
     threads: int = opt(1, ge(1))
     """torch intra-op threads of the learner."""
+    device: str = opt("cpu", one_of("cpu", "cuda", "auto"))
+    """Where DQN's learner runs (networks, replay buffer, updates; the worlds always step on the
+    CPU): cpu, cuda, or auto (cuda where PyTorch finds a GPU, else cpu)."""
     env: Any = MISSING
     """The environment (configs/env/)."""
     algo: Any = MISSING

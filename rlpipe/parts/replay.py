@@ -16,10 +16,15 @@ from torchrl.data.postprocs import MultiStep
 from . import segment_tree
 
 
-def replay_buffer(algo, total_frames: int) -> TensorDictReplayBuffer:
-    """Uniform or prioritized replay of the most recent ``buffer_size`` transitions."""
-    storage = LazyTensorStorage(max_size=algo.buffer_size)
+def replay_buffer(
+    algo, total_frames: int, prefetch: int = 0, device: torch.device | str = "cpu"
+) -> TensorDictReplayBuffer:
+    """Uniform or prioritized replay of the most recent ``buffer_size`` transitions, stored on
+    ``device``; ``prefetch``: mini-batches TorchRL samples ahead in a thread (0: none)."""
+    storage = LazyTensorStorage(max_size=algo.buffer_size, device=device)
     kwargs = {"storage": storage, "batch_size": algo.batch_size}
+    if prefetch:
+        kwargs["prefetch"] = prefetch
     if algo.prioritized:
         if segment_tree.TORCHRL_TREES:
             return TensorDictPrioritizedReplayBuffer(

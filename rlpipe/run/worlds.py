@@ -15,6 +15,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import torch
 from torchrl.envs import EnvBase, GymWrapper, RewardSum, StepCounter, TransformedEnv
 
 from rlpipe.config import ConfigError
@@ -107,6 +108,27 @@ FINITE_ENVS = ("mars_rover", "grid_world", "cartoon_walker")
 def make_env(env_cfg, num_envs: int | None = None, seed: Seed = None) -> EnvBase:
     """A batched TorchRL env for ``env_cfg`` (num_envs defaults to the config's)."""
     return ENVS[env_cfg.name](env_cfg, num_envs or env_cfg.num_envs, seed)
+
+
+def learner_device(cfg) -> torch.device:
+    """The device ``cfg.device`` names (auto: cuda where PyTorch finds a GPU)."""
+    if cfg.device == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(cfg.device)
+
+
+class OnDevice:
+    """A policy on ``device`` acting in worlds that step on the CPU: the data go there and the
+    action comes back."""
+
+    def __init__(self, policy, device: torch.device):
+        self.policy, self.device = policy, device
+
+    def __call__(self, td):
+        if self.device.type == "cpu":
+            return self.policy(td)
+        out = self.policy(td.to(self.device))
+        return td.set("action", out.get("action").cpu())
 
 
 def with_episode_returns(env: EnvBase) -> TransformedEnv:

@@ -23,6 +23,7 @@ import importlib.util
 import math
 import os
 
+import torch
 from torch import nn
 from torchrl.collectors import BaseCollector, Collector
 from torchrl.envs import EnvBase
@@ -149,16 +150,22 @@ rlpipe splits or samples by trajectory, and updating them costs a pass over the 
 flags every step; bench.bench_lander_env measures the Collector with these options)."""
 
 
-def collector(cfg, env: EnvBase, policy: nn.Module, progress: dict) -> BaseCollector:
+def collector(
+    cfg, env: EnvBase, policy: nn.Module, progress: dict, device: torch.device | None = None
+) -> BaseCollector:
     """A Collector for the frames still to collect (``progress["frames"]``: a resumed run
     continues the count): in this process on ``env`` (collector.workers=1, backend local), else
-    on K workers' own envs (remote_collector: local processes or Ray actors)."""
+    on K workers' own envs (remote_collector: local processes or Ray actors). ``device``: where
+    the policy runs and the batches are stored, the env stepping on the CPU (in process only)."""
     c, start_frames = cfg.collector, progress["frames"]
     remaining = max(c.total_frames - start_frames, c.frames_per_batch)
     init_random_frames = max(c.init_random_frames - start_frames, 0)
     if c.remote:
         resumes = progress.get("resumes", 0)
         return remote_collector(cfg, policy, remaining, init_random_frames, resumes)
+    devices = {}
+    if device is not None and device.type != "cpu":
+        devices = {"policy_device": device, "env_device": "cpu", "storing_device": device}
     return Collector(
         env,
         policy,
@@ -166,5 +173,6 @@ def collector(cfg, env: EnvBase, policy: nn.Module, progress: dict) -> BaseColle
         total_frames=remaining,
         init_random_frames=init_random_frames,
         auto_register_policy_transforms=False,
+        **devices,
         **IN_PROCESS_COLLECTOR_OPTIONS,
     )
