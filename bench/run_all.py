@@ -20,6 +20,7 @@ BENCHMARKS = [
     "bench.dqn_goals",
     "bench.learner",
     "bench.paper_ladder",
+    "bench.lab",
     "bench.pg_learning",
     "bench.scaling",
     "bench.soak",

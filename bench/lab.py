@@ -1,0 +1,97 @@
+"""The lecture's lab (../shared/seeds/000): its DQN settings on Gymnasium's Box2D LunarLander-v3
+(`lunarlander_box2d_ng_lab`) and on rlpipe's MuJoCo lander (`lander_ng_lab`), 5 seeds each.
+"Solved" is the lab's own criterion, the last 100 training episodes averaging >= 200, checked at
+every episode's end (solved/episodes: the episode it happened at); the course's public lab
+reports 534 episodes. The policy at that point is then confirmed on 1000 held-out episodes and
+the delivered policy tested on 1000 more, as for every rlpipe goal.
+
+    .venv/bin/python -m bench.lab [--seeds 5] [--jobs 2] [--experiments NAME ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+from concurrent.futures import ThreadPoolExecutor
+
+from bench.common import markdown_table, run_experiment, write_section
+
+LAB_EPISODES = 534
+"""Episodes to solve in the course's public lab."""
+EXPERIMENTS = ("lunarlander_box2d_ng_lab", "lander_ng_lab")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--jobs", type=int, default=2, help="runs at a time (each uses a core)")
+    parser.add_argument("--experiments", nargs="*", choices=EXPERIMENTS, default=list(EXPERIMENTS))
+    parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
+    args = parser.parse_args()
+    from rlpipe.analysis.seeds import iqm_interval
+
+    load_before = os.getloadavg()[0]
+    jobs = [(name, seed) for name in args.experiments for seed in range(args.seeds)]
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        futures = {
+            job: pool.submit(run_experiment, job[0], job[1], ("eval.video_episodes=0",))
+            for job in jobs
+        }
+        results = {job: f.result() for job, f in futures.items()}
+    rows, lines = [], []
+    for name in args.experiments:
+        runs = [results[name, seed] for seed in range(args.seeds)]
+        for seed, s in enumerate(runs):
+            solved = s.get("solved/episodes")
+            rows.append(
+                [
+                    name,
+                    seed,
+                    "not solved" if solved is None else f"{int(solved)}",
+                    "-" if solved is None else f"{int(s['solved/frames']):,}",
+                    "yes" if "goal/frames" in s else "no",
+                    f"{s['eval/mean_return']:.1f} [{s['eval/mean_return_low']:.1f}, "
+                    f"{s['eval/mean_return_high']:.1f}]",
+                    f"{int(s['train/frames']):,}",
+                ]
+            )
+        episodes = [s["solved/episodes"] for s in runs if "solved/episodes" in s]
+        if episodes:
+            iqm, low, high = iqm_interval(episodes) if len(episodes) > 1 else (episodes[0],) * 3
+            lines.append(
+                f"- {name}: solved on {len(episodes)} of {len(runs)} seeds, median "
+                f"{statistics.median(episodes):.0f} episodes, IQM {iqm:.0f} [{low:.0f}, "
+                f"{high:.0f}] (the public lab: {LAB_EPISODES})"
+            )
+        else:
+            lines.append(f"- {name}: solved on 0 of {len(runs)} seeds")
+    body = "\n\n".join(
+        [
+            f"Seeds 0 to {args.seeds - 1}, {args.jobs} run(s) at a time, load average "
+            f"{load_before:.2f} before and {os.getloadavg()[0]:.2f} after. Solved at: the "
+            "training episode after which the last 100 averaged >= 200 (the lab's criterion). "
+            "Confirmed: the policy then met 200 on 1000 held-out episodes. Test: the delivered "
+            "policy on 1000 test episodes, with its bootstrap 95% interval.",
+            markdown_table(
+                [
+                    "experiment",
+                    "seed",
+                    "solved at episode",
+                    "at frame",
+                    "confirmed",
+                    "test mean return [95%]",
+                    "frames",
+                ],
+                rows,
+            ),  # fmt: skip
+            "\n".join(lines),
+        ]
+    )
+    print(body)
+    if not args.no_write:
+        write_section("lab", body, command=f".venv/bin/python -m bench.lab --seeds {args.seeds}")
+
+
+if __name__ == "__main__":
+    main()
