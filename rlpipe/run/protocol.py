@@ -86,6 +86,7 @@ class Protocol:
             session.save(frames, self.state(frames), kind="best", score=_score(score, figures))
         if not self.confirmed and self.meets_goal(figures, "eval"):
             self.confirm(policy, frames, extra)
+        session.validated(frames, self.best_score)
         return self.confirmed
 
     def confirm(self, policy: Policy, frames: int, extra: dict | None = None) -> bool:

@@ -9,9 +9,10 @@ bottom; the session only does the bookkeeping every loop needs.
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import signal
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,6 +28,25 @@ from .seeding import seed_everything
 from .tracking import Tracker
 
 EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+ValidationHook = Callable[[int, tuple[float, ...]], str | None]
+"""Called after each validation with (frames, the best validation score so far, as
+Protocol.score defines it); a returned reason (e.g. "pruned") ends the run there, as a signal
+would, and is recorded as summary.json's run/stopped_by."""
+_VALIDATION_HOOK: contextvars.ContextVar[ValidationHook | None] = contextvars.ContextVar(
+    "validation_hook", default=None
+)
+
+
+@contextlib.contextmanager
+def observing_validations(hook: ValidationHook) -> Iterator[None]:
+    """Runs started inside the block call ``hook`` after each validation (`rlpipe tune`
+    reports its trials' curves to the pruner this way)."""
+    token = _VALIDATION_HOOK.set(hook)
+    try:
+        yield
+    finally:
+        _VALIDATION_HOOK.reset(token)
 
 
 @dataclass(frozen=True)
@@ -62,6 +82,9 @@ class Session:
         self._time_offset = resume["time_s"] if resume else 0.0
         self._t0 = time.perf_counter()
         self.signal: int | None = None
+        self.stopped_by: str | None = None
+        """Why the run was asked to stop early by its validation hook (None: it was not)."""
+        self.on_validation: ValidationHook | None = _VALIDATION_HOOK.get()
         saved = resume["state"] if resume else {}
         self.goal: dict[str, float] = dict(saved.get("goal", {}))
         """goal/*: when and how the goal was confirmed (empty until it is)."""
@@ -92,8 +115,14 @@ class Session:
         return self._time_offset + time.perf_counter() - self._t0
 
     def stop_requested(self) -> bool:
-        """True after SIGINT or SIGTERM: the loop saves a final checkpoint and returns."""
-        return self.signal is not None
+        """True after SIGINT or SIGTERM, or once the validation hook asked to stop: the loop
+        saves a final checkpoint and returns."""
+        return self.signal is not None or self.stopped_by is not None
+
+    def validated(self, frames: int, best: tuple[float, ...]) -> None:
+        """After a validation: tell the hook (if any), which may end the run here."""
+        if self.on_validation is not None and self.stopped_by is None:
+            self.stopped_by = self.on_validation(frames, best)
 
     def _on_signal(self, signum, frame) -> None:
         if self.signal is not None:  # a second Ctrl-C: stop at once
@@ -209,6 +238,8 @@ def train(composed: Composed, algorithm: Algorithm) -> int:
     summary["time/total_s"] = session.elapsed()
     if session.signal is not None:
         summary["run/interrupted_by"] = signal.Signals(session.signal).name
+    if session.stopped_by is not None:
+        summary["run/stopped_by"] = session.stopped_by
     run.write_summary(summary)
     session.tracker.close(summary)
     print("\n".join(closing_lines(composed, summary, str(run.path))), flush=True)
@@ -241,4 +272,13 @@ def _container(composed: Composed) -> dict[str, Any]:
     return OmegaConf.to_container(composed.resolved, resolve=True)
 
 
-__all__ = ["EXIT_CODES", "Algorithm", "RlpipeError", "Session", "compose_resume", "train"]
+__all__ = [
+    "EXIT_CODES",
+    "Algorithm",
+    "RlpipeError",
+    "Session",
+    "ValidationHook",
+    "compose_resume",
+    "observing_validations",
+    "train",
+]
