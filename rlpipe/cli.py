@@ -4,6 +4,9 @@
     rlpipe train -m key=a,b [key=value ...]            a sweep: one run per combination
     rlpipe train -m key=a,b sweep.backend=ray          the sweep's runs as Ray tasks
     rlpipe train resume=RUN_DIR [key=value ...]        continue a run from its last checkpoint
+    rlpipe train preset=FILE [key=value ...]           a preset file (a search's best.yaml)
+    rlpipe tune experiment=NAME tune.trials=N [...]    a hyperparameter search (Optuna)
+    rlpipe tune resume=TUNE_DIR [tune.KEY=VALUE ...]   continue a stopped search
     rlpipe eval RUN_DIR [episodes=N] [checkpoint=C]    the delivered policy on test episodes
     rlpipe report RUN_DIR [RUN_DIR ...] [out=FOLDER]   plots and report.md of runs and sweeps
     rlpipe list                                        experiments, environments, algorithms
@@ -50,13 +53,18 @@ def _dispatch(argv: list[str]) -> int:
         return 0
     if command == "train":
         return _train(rest)
+    if command == "tune":
+        return _tune(rest)
     if command == "eval":
         return _eval(rest)
     if command == "list":
         return _list()
     if command == "report":
         return _report(rest)
-    raise RlpipeError(f"unknown command {command!r}; allowed: train, eval, report, list, --version")
+    raise RlpipeError(
+        f"unknown command {command!r}; allowed: train, tune, eval, export, record, play, "
+        "report, list, --version"
+    )
 
 
 def _overrides(args: list[str]) -> list[str]:
@@ -71,7 +79,7 @@ def _overrides(args: list[str]) -> list[str]:
 
 def _train(args: list[str]) -> int:
     from rlpipe.algos.registry import train_run
-    from rlpipe.config import compose_run
+    from rlpipe.config import compose_run, read_preset
     from rlpipe.run import session
 
     if args and args[0] in ("-m", "--multirun"):
@@ -79,13 +87,31 @@ def _train(args: list[str]) -> int:
 
         return run_sweep(_overrides(args[1:]), train=train_run)
     overrides = _overrides(args)
-    resume = [o.split("=", 1)[1] for o in overrides if o.split("=", 1)[0] == "resume"]
+    resume, overrides = _take("resume", overrides)
+    preset, overrides = _take("preset", overrides)
+    if resume and preset:
+        raise RlpipeError("resume= and preset= do not go together; allowed: one of them")
     if resume:
-        rest = [o for o in overrides if o.split("=", 1)[0] != "resume"]
-        composed = session.compose_resume(resume[-1], rest)
+        composed = session.compose_resume(resume, overrides)
     else:
-        composed = compose_run(overrides)
+        composed = compose_run([*(read_preset(preset) if preset else []), *overrides])
     return train_run(composed)
+
+
+def _take(key: str, overrides: list[str]) -> tuple[str | None, list[str]]:
+    """The last ``key=VALUE`` of ``overrides`` (None if absent), and the others."""
+    values = [o.split("=", 1)[1] for o in overrides if o.split("=", 1)[0] == key]
+    return (values[-1] if values else None), [o for o in overrides if o.split("=", 1)[0] != key]
+
+
+def _tune(args: list[str]) -> int:
+    from rlpipe.algos.registry import train_run
+    from rlpipe.scale.tune import resume_search, start_search
+
+    resume, overrides = _take("resume", _overrides(args))
+    if resume:
+        return resume_search(resume, overrides, train=train_run)
+    return start_search(overrides, train=train_run)
 
 
 def _eval(args: list[str]) -> int:

@@ -7,8 +7,9 @@ evaluation return and success rate, loss, epsilon, frames per second, and ``curv
 the numbers behind them; for a finite world its Q-table and its values and greedy policy drawn
 on the world; for the MuJoCo lander ``episodes`` greedy landings of the delivered policy (paths
 coloured by thrust, touchdowns against the task's success limits) and a strip of frames from an
-evaluation video. Every input is checked before anything is written; the files are made in a
-temporary folder and moved in only when all of them are done.
+evaluation video. A search's folder (`rlpipe tune`) gets its own report (tuning.py). Every
+input is checked before anything is written; the files are made in a temporary folder and
+moved in only when all of them are done.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from rlpipe.config import RlpipeError
 from rlpipe.run.reading import load_run, run_folders
 from rlpipe.run.worlds import FINITE_ENVS
 
-from . import across_seeds, plots, sections
+from . import across_seeds, plots, sections, tuning
 from .groups import Group, group_runs
 
 DEFAULT_LANDINGS = 20
@@ -39,7 +40,14 @@ REPORT_FOLDER = "report"
 def write_report(
     paths: Sequence[str | Path], out: str | Path | None = None, episodes: int = DEFAULT_LANDINGS
 ) -> Path:
-    """Write the report of the runs behind ``paths``; returns the path of its report.md."""
+    """Write the report of the runs behind ``paths`` (or of one search: analysis/tuning.py);
+    returns the path of its report.md."""
+    if len(paths) == 1 and tuning.is_tune_folder(paths[0]):
+        target = output_folder(paths, out)
+        with staged(target) as tmp:
+            lines = tuning.tune_sections(Path(paths[0]).resolve(), tmp)
+            (tmp / "report.md").write_text("\n".join(lines) + "\n")
+        return target / "report.md"
     folders = run_folders(paths)
     target = output_folder(paths, out)
     runs = [load_run(folder) for folder in folders]

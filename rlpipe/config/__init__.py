@@ -19,6 +19,7 @@ from .schemas import (
     TabularConfig,
     WandbConfig,
 )
+from .tuning import Param, TuneConfig, load_space, override_value, parse_space, read_preset
 
 __all__ = [
     "ALGO_SCHEMAS",
@@ -43,6 +44,12 @@ __all__ = [
     "check",
     "compose_run",
     "options",
+    "override_value",
+    "parse_space",
+    "load_space",
+    "read_preset",
+    "Param",
+    "TuneConfig",
     "tracking_reads",
     "untracked",
     "validate",

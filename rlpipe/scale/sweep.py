@@ -16,6 +16,7 @@ import dataclasses
 import datetime as dt
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -52,31 +53,43 @@ def expand(overrides: list[str]) -> list[list[str]]:
 
 def sweep_options(overrides: list[str]) -> tuple[SweepConfig, list[str]]:
     """The ``sweep.KEY=VALUE`` overrides as a checked SweepConfig, and the jobs' overrides."""
-    given = [o for o in overrides if o.startswith("sweep.")]
-    fields = [f.name for f in dataclasses.fields(SweepConfig)]
+    return group_options(overrides, SweepConfig, "sweep")
+
+
+def group_options(
+    overrides: list[str], schema: type, prefix: str, base: dict | None = None
+) -> tuple[Any, list[str]]:
+    """The ``PREFIX.KEY=VALUE`` overrides as a checked ``schema`` object (on top of ``base``,
+    a dict of its fields), and the other overrides."""
+    given = [o for o in overrides if o.startswith(f"{prefix}.")]
+    fields = [f.name for f in dataclasses.fields(schema)]
     for item in given:
         key, _, value = item.partition("=")
-        if key.removeprefix("sweep.") not in fields:
+        if key.removeprefix(f"{prefix}.") not in fields:
             raise ConfigError(
-                key, value, "the keys of sweep (SweepConfig): " + ", ".join(fields), "is unknown"
+                key,
+                value,
+                f"the keys of {prefix} ({schema.__name__}): " + ", ".join(fields),
+                "is unknown",
             )
     try:
         node = OmegaConf.merge(
-            OmegaConf.structured(SweepConfig),
-            OmegaConf.from_dotlist([o.removeprefix("sweep.") for o in given]),
+            OmegaConf.structured(schema),
+            base or {},
+            OmegaConf.from_dotlist([o.removeprefix(f"{prefix}.") for o in given]),
         )
         options = OmegaConf.to_object(node)
     except OmegaConfBaseException as err:
         name = str(getattr(err, "full_key", "?"))
         with untracked():
-            kind = {f.name: f.type for f in dataclasses.fields(SweepConfig)}.get(name, "?")
+            kind = {f.name: f.type for f in dataclasses.fields(schema)}.get(name, "?")
         value = getattr(err, "value", "?")
         raise ConfigError(
-            f"sweep.{name}", value, f"a value of type {kind}", "has the wrong type"
+            f"{prefix}.{name}", value, f"a value of type {kind}", "has the wrong type"
         ) from None
     with untracked():
-        validate(options, "sweep.")
-    return options, [o for o in overrides if not o.startswith("sweep.")]
+        validate(options, f"{prefix}.")
+    return options, [o for o in overrides if not o.startswith(f"{prefix}.")]
 
 
 def run_sweep(overrides: list[str], train: Callable[[Composed], int]) -> int:
