@@ -82,7 +82,7 @@ def draw_curves(ax: Axes, runs: dict[int, RunData], best: Sequence[int], column:
             color = plots.COLORS[best.index(number) % len(plots.COLORS)]
             ax.plot(*curve, marker=".", color=color, label=f"trial {number}", zorder=3)
         else:
-            ax.plot(*curve, color="0.75", linewidth=1)
+            ax.plot(*curve, color="0.75", linewidth=1, marker=".")
     ax.set_xlabel("frames")
     ax.set_ylabel(column)
     ax.legend(loc="best", fontsize="small")
