@@ -8,6 +8,9 @@
     rlpipe tune experiment=NAME tune.trials=N [...]    a hyperparameter search (Optuna)
     rlpipe tune resume=TUNE_DIR [tune.KEY=VALUE ...]   continue a stopped search
     rlpipe eval RUN_DIR [episodes=N] [checkpoint=C]    the delivered policy on test episodes
+    rlpipe export RUN_DIR format=torchscript|onnx      the greedy policy as a file (+ export.json)
+    rlpipe record RUN_DIR [episodes=N] [out=FILE]      one mp4 of test episodes, returns drawn in
+    rlpipe play RUN_DIR [episodes=N]                   MuJoCo's viewer (where a display exists)
     rlpipe report RUN_DIR [RUN_DIR ...] [out=FOLDER]   plots and report.md of runs and sweeps
     rlpipe list                                        experiments, environments, algorithms
     rlpipe --version                                   the version of rlpipe
@@ -55,8 +58,8 @@ def _dispatch(argv: list[str]) -> int:
         return _train(rest)
     if command == "tune":
         return _tune(rest)
-    if command == "eval":
-        return _eval(rest)
+    if command in RUN_COMMANDS:
+        return {"eval": _eval, "export": _export, "record": _record, "play": _play}[command](rest)
     if command == "list":
         return _list()
     if command == "report":
@@ -114,40 +117,87 @@ def _tune(args: list[str]) -> int:
     return start_search(overrides, train=train_run)
 
 
-def _eval(args: list[str]) -> int:
-    from rlpipe.analysis.evaluation import evaluate_run
-    from rlpipe.run.checkpoint import CHOICES
+RUN_COMMANDS = {
+    # command: {option: what it takes}; "checkpoint" is delivered|latest|best|confirmed|FRAMES
+    "eval": {"episodes": "int>=1", "video": "int>=0", "checkpoint": "checkpoint"},
+    "export": {"format": "torchscript|onnx", "checkpoint": "checkpoint", "out": "file"},
+    "record": {"episodes": "int>=1", "checkpoint": "checkpoint", "out": "file"},
+    "play": {"episodes": "int>=1", "checkpoint": "checkpoint"},
+}
 
+
+def _run_options(command: str, args: list[str]) -> tuple[str, dict[str, int | str]]:
+    """RUN_DIR and the checked options of a command that reads a run folder."""
+    allowed = RUN_COMMANDS[command]
+    usage = " ".join(f"[{k}={v.split('>')[0].upper()}]" for k, v in allowed.items())
     if not args or "=" in args[0]:
         raise RlpipeError(
-            "rlpipe eval needs a run folder first; allowed: rlpipe eval RUN_DIR "
-            "[episodes=N] [video=K] [checkpoint=delivered|latest|best|confirmed|FRAMES]"
+            f"rlpipe {command} needs a run folder first; allowed: rlpipe {command} RUN_DIR {usage}"
         )
+    from rlpipe.run.checkpoint import CHOICES
+
     options: dict[str, int | str] = {}
     for item in _overrides(args[1:]):
         key, value = item.split("=", 1)
-        if key not in ("episodes", "video", "checkpoint"):
+        kind = allowed.get(key)
+        if kind is None:
             raise RlpipeError(
-                f"{key}={value!r} is not an eval option; allowed: episodes, video, checkpoint"
+                f"{key}={value!r} is not an option of rlpipe {command}; allowed: "
+                + ", ".join(allowed)
             )
-        if key == "checkpoint":
-            if value not in CHOICES and not value.isdigit():
-                raise RlpipeError(
-                    f"checkpoint={value!r} is not allowed; allowed: {', '.join(CHOICES)} or a "
-                    "frame count"
-                )
-            options[key] = value
+        if kind == "checkpoint" and value not in CHOICES and not value.isdigit():
+            what = f"{', '.join(CHOICES)} or a frame count"
+        elif kind.startswith("int") and not (value.isdigit() and int(value) >= int(kind[-1])):
+            what = f"an integer >= {kind[-1]}"
+        elif "|" in kind and value not in kind.split("|"):
+            what = ", ".join(kind.split("|"))
+        else:
+            options[key] = int(value) if kind.startswith("int") else value
             continue
-        if not value.isdigit() or (key == "episodes" and int(value) < 1):
-            raise RlpipeError(
-                f"{key}={value!r} is not allowed; allowed: an integer "
-                f"{'>= 1' if key == 'episodes' else '>= 0'}"
-            )
-        options[key] = int(value)
-    result = evaluate_run(args[0], **options)
+        raise RlpipeError(f"{key}={value!r} is not allowed; allowed: {what}")
+    return args[0], options
+
+
+def _eval(args: list[str]) -> int:
+    from rlpipe.analysis.evaluation import evaluate_run
+
+    run_dir, options = _run_options("eval", args)
+    result = evaluate_run(run_dir, **options)
     for key, value in result.items():
         print(f"{key:24s} {value}")
     return 0
+
+
+def _export(args: list[str]) -> int:
+    from rlpipe.analysis.export import export_run
+
+    run_dir, options = _run_options("export", args)
+    if "format" not in options:
+        raise RlpipeError(
+            "rlpipe export needs format=torchscript or format=onnx; allowed: rlpipe export "
+            "RUN_DIR format=torchscript|onnx [checkpoint=C] [out=FILE]"
+        )
+    path = export_run(
+        run_dir, options["format"], options.get("checkpoint", "delivered"), options.get("out")
+    )
+    print(f"export: {path} and {path.with_name('export.json')}")
+    return 0
+
+
+def _record(args: list[str]) -> int:
+    from rlpipe.analysis.record import record_run
+
+    run_dir, options = _run_options("record", args)
+    path, frames = record_run(run_dir, **options)
+    print(f"record: {path} ({frames} frames)")
+    return 0
+
+
+def _play(args: list[str]) -> int:
+    from rlpipe.analysis.record import play_run
+
+    run_dir, options = _run_options("play", args)
+    return play_run(run_dir, **options)
 
 
 def _report(args: list[str]) -> int:

@@ -80,9 +80,8 @@ def test_bad_tune_options_are_one_line(args, words, in_tmp, capsys):
 
 
 def test_the_presets_spaces_fit_their_experiments():
-    from rlpipe.scale.tune import _space, check_space
-
     from rlpipe.config import TuneConfig
+    from rlpipe.scale.tune import _space, check_space
 
     for experiment in ("lander_dqn", "lunarlander_box2d_dqn"):
         space = _space(TuneConfig(), experiment)

@@ -44,6 +44,17 @@ class LanderRenderer:
 
     def render(self, index: int, commands: np.ndarray) -> np.ndarray:
         """An (H, W, 3) uint8 frame of lander ``index``."""
+        self.update(index, commands)
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+            # Free the GL context before interpreter shutdown tears OSMesa down.
+            weakref.finalize(self, self._renderer.close)
+        self._renderer.update_scene(self.data, camera=self.camera)
+        return self._renderer.render()
+
+    def update(self, index: int, commands: np.ndarray) -> None:
+        """Put lander ``index`` (its terrain, state and flames) into :attr:`model` and
+        :attr:`data`, as :meth:`render` draws it (MuJoCo's viewer can show them too)."""
         if not 0 <= index < self.physics.num_envs:
             raise ValueError(
                 f"index={index} is not allowed: expected 0..{self.physics.num_envs - 1}"
@@ -65,12 +76,6 @@ class LanderRenderer:
             model.geom_rgba[geom, 3] = FLAME_ALPHA * min(float(power), 1.0)
         mujoco.mj_setState(model, self.data, self.physics.state[index], STATE_SPEC)
         mujoco.mj_forward(model, self.data)
-        if self._renderer is None:
-            self._renderer = mujoco.Renderer(model, self.height, self.width)
-            # Free the GL context before interpreter shutdown tears OSMesa down.
-            weakref.finalize(self, self._renderer.close)
-        self._renderer.update_scene(self.data, camera=self.camera)
-        return self._renderer.render()
 
     def close(self) -> None:
         if self._renderer is not None:
