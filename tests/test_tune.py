@@ -209,3 +209,31 @@ def test_report_of_a_search(killed_and_resumed, capsys):
     for picture in ("objective.png", "importances.png", "best_mean_return.png"):
         assert (root / "report" / picture).stat().st_size > 1000, picture
     assert "## Parameter importances" in report and "`algo.lr`" in report
+
+
+@pytest.mark.parametrize("backend", ["local", "ray"])
+def test_parallel_trials_share_one_study(backend, tmp_path):
+    """tune.jobs=2: two workers (processes here, or Ray tasks) on the one SQLite study."""
+    if backend == "ray":
+        pytest.importorskip("ray")
+    (tmp_path / "space.yaml").write_text(yaml.safe_dump(SPACE))
+    root = tmp_path / "search"
+    done = rlpipe(
+        "tune",
+        *SEARCH,
+        "collector.total_frames=10000",
+        "tune.trials=3",
+        "tune.jobs=2",
+        f"tune.backend={backend}",
+        "tune.space=space.yaml",
+        f"run_dir={root}",
+        cwd=tmp_path,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    study = optuna.load_study(study_name=root.name, storage=f"sqlite:///{root / 'study.db'}")
+    finished = [t for t in study.trials if t.state.name in ("COMPLETE", "PRUNED")]
+    assert len(finished) >= 3 and len(study.trials) <= 4  # at most one started past the count
+    assert len({json.dumps(t.params, sort_keys=True) for t in study.trials}) == len(study.trials)
+    for trial in finished:
+        assert (root / "trials" / str(trial.number) / "summary.json").is_file()
+    assert (root / "best.yaml").is_file() and not (root / "tune.lock").exists()
