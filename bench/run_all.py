@@ -20,6 +20,7 @@ BENCHMARKS = [
     "bench.dqn_goals",
     "bench.pg_learning",
     "bench.scaling",
+    "bench.tune_search",
     "bench.soak",
 ]
 

@@ -237,3 +237,30 @@ def test_parallel_trials_share_one_study(backend, tmp_path):
     for trial in finished:
         assert (root / "trials" / str(trial.number) / "summary.json").is_file()
     assert (root / "best.yaml").is_file() and not (root / "tune.lock").exists()
+
+
+def test_a_search_that_still_runs_is_not_resumed_twice(killed_and_resumed, capsys):
+    import socket
+
+    _, root, _, _ = killed_and_resumed
+    # a live process whose command line names rlpipe holds the lock
+    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)", "rlpipe"])
+    try:
+        lock = {"host": socket.gethostname(), "pid": holder.pid}
+        (root / "tune.lock").write_text(json.dumps(lock))
+        before = {f: (root / f).read_text() for f in ("trials.csv", "tune.json")}
+        assert cli("tune", f"resume={root}", "tune.trials=6") == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"being searched by process {holder.pid}" in err[0], err
+        assert {f: (root / f).read_text() for f in before} == before
+    finally:
+        holder.kill()
+        holder.wait()
+        (root / "tune.lock").unlink(missing_ok=True)
+
+
+def test_resume_of_a_folder_that_is_no_search_is_one_line(tmp_path, capsys):
+    assert cli("tune", f"resume={tmp_path}") == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is not a tune folder" in err[0], err
+    assert list(tmp_path.iterdir()) == []

@@ -159,7 +159,9 @@ def export_run(
     return target
 
 
-def describe(cfg, env: EnvBase, example: torch.Tensor, payload: dict, run_dir: str, choice: str):
+def describe(
+    cfg, env: EnvBase, example: torch.Tensor, payload: dict, run_dir: str, choice: str
+) -> dict[str, Any]:
     """export.json's content (without ``files``)."""
     spec = env.action_spec_unbatched
     continuous = spec.dtype.is_floating_point

@@ -32,6 +32,7 @@ import optuna
 
 from rlpipe.config import (
     Composed,
+    Param,
     RlpipeError,
     TuneConfig,
     compose_run,
@@ -104,6 +105,7 @@ def resume_search(tune_dir: str, overrides: list[str], train: Train) -> int:
     options, _ = group_options(overrides, TuneConfig, "tune", base=meta["options"])
     if options.backend == "ray":
         require_ray("tune.backend")
+    _lock(root).refuse_if_held()  # before anything is written
     write_json(root / "tune.json", {**meta, "options": dataclasses.asdict(options)})
     return _search(root, train, recover=True)
 
@@ -119,7 +121,7 @@ def read_meta(root: Path) -> dict:
         ) from None
 
 
-def _space(options: TuneConfig, experiment: str):
+def _space(options: TuneConfig, experiment: str) -> list[Param]:
     if options.space is not None:
         return load_space(options.space)
     preset = resources.files("rlpipe.configs").joinpath("tune", f"{experiment}.yaml")
@@ -131,7 +133,7 @@ def _space(options: TuneConfig, experiment: str):
     return load_space(Path(str(preset)), f"configs/tune/{experiment}.yaml")
 
 
-def check_space(space, base: list[str]) -> None:
+def check_space(space: list[Param], base: list[str]) -> None:
     """Every key of the space is a key of the run's config, and each bound or choice a value it
     takes (each composed as an override onto ``base``)."""
     for param in space:
@@ -269,7 +271,7 @@ class _lock:
     def __init__(self, root: Path):
         self.path = root / "tune.lock"
 
-    def __enter__(self) -> None:
+    def refuse_if_held(self) -> None:
         try:
             held = json.loads(self.path.read_text())
         except (OSError, json.JSONDecodeError):
@@ -279,6 +281,9 @@ class _lock:
                 f"{self.path.parent} is being searched by process {held['pid']}; allowed: "
                 "resume a search that has stopped"
             )
+
+    def __enter__(self) -> None:
+        self.refuse_if_held()
         write_json(self.path, {"host": socket.gethostname(), "pid": os.getpid()})
 
     def __exit__(self, *exc) -> None:

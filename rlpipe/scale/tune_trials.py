@@ -130,7 +130,9 @@ def run_trial(
     return code, f"trial {trial.number}: {line}"
 
 
-def _train_trial(study, trial, search: Search, train: Callable[[Composed], int]) -> tuple[int, str]:
+def _train_trial(
+    study: optuna.Study, trial: optuna.Trial, search: Search, train: Callable[[Composed], int]
+) -> tuple[int, str]:
     run_dir = os.path.join(search.root, "trials", str(trial.number))
     trial.set_user_attr("run_dir", run_dir)
     overrides = [
@@ -148,6 +150,10 @@ def _train_trial(study, trial, search: Search, train: Callable[[Composed], int])
         trial.set_user_attr("error", str(err))
         study.tell(trial, state=TrialState.FAIL)
         return getattr(err, "exit_code", 2), f"failed: {err}"
+    except KeyboardInterrupt:  # a second Ctrl-C: cut off, to be run again on resume
+        study.tell(trial, state=TrialState.FAIL)
+        rerun_cut_off(study, trial.number, trial.params)
+        raise
     except BaseException:
         study.tell(trial, state=TrialState.FAIL)
         raise
