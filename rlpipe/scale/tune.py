@@ -216,18 +216,17 @@ def _search(root: Path, train: Train, recover: bool = False) -> int:
     return code
 
 
-def worker(root: str, train: Train, index: int) -> int:
+def worker(root: str, train: Train, index: int, parent: int | None = None) -> int:
     """One worker of a search (a process here or a Ray task): trials until enough are done."""
     meta = read_meta(Path(root))
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = load_study(Path(root), meta, worker=index)
-    return work(
-        study, search_of(Path(root), meta), train, after=lambda: write_results(root, study, meta)
-    )
+    search = search_of(Path(root), meta)
+    return work(study, search, train, lambda: write_results(root, study, meta), parent)
 
 
 def _worker_process(root: str, train: Train, index: int) -> None:
-    raise SystemExit(worker(root, train, index))
+    raise SystemExit(worker(root, train, index, parent=os.getppid()))
 
 
 def _local_workers(root: Path, train: Train, jobs: int) -> int:
