@@ -178,6 +178,9 @@ def play_run(run_dir: str, episodes: int = 1, checkpoint: str = "delivered") -> 
                 "a display with OpenGL (unset MUJOCO_GL=osmesa/egl), or rlpipe record"
             ) from None
         with viewer:
+            with viewer.lock():  # the camera the videos use: the whole scene
+                viewer.cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+                viewer.cam.fixedcamid = scene.model.camera(scene.camera).id
             _play(env, policy, scene, viewer, episodes)
     finally:
         env.close()
