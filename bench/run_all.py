@@ -23,6 +23,7 @@ BENCHMARKS = [
     "bench.lab",
     "bench.pg_learning",
     "bench.scaling",
+    "bench.tune_search",
     "bench.soak",
 ]
 
