@@ -1,5 +1,6 @@
 # @package _global_
-# DQN on the MuJoCo lander (land): greedy mean >= 200 and >= 95% landed over 100 episodes.
+# DQN on the MuJoCo lander (land). The goal (greedy mean >= 250 and >= 97% landed) is confirmed
+# on 1000 fresh episodes before the run stops; the delivered policy is then tested on 1000 more.
 defaults:
   - override /env: lander
   - override /algo: dqn
@@ -35,8 +36,9 @@ eval:
   episodes: 100
   num_envs: 100
   every_frames: 20000
-  goal_return: 200.0
-  goal_success_rate: 0.95
+  # issue 18's bar: at 200 / 95% the runs stopped with policies that test at 95-97 %
+  goal_return: 250.0
+  goal_success_rate: 0.97
   stop_at_goal: true
   video_episodes: 2
 checkpoint:
