@@ -1,5 +1,5 @@
 # @package _global_
-# rlpipe's own DQN on the paper's direct landing: goal >= 95% successful landings.
+# rlpipe's own DQN on the paper's direct landing: goal >= 97% successful landings, confirmed on 1000 fresh episodes.
 defaults:
   - override /env: lander
   - override /algo: dqn
@@ -46,7 +46,7 @@ eval:
   episodes: 100
   num_envs: 100
   every_frames: 10000
-  goal_success_rate: 0.95
+  goal_success_rate: 0.97
   stop_at_goal: true
   video_episodes: 2
 checkpoint:

@@ -33,7 +33,7 @@ eval:
   episodes: 100
   num_envs: 100
   every_frames: 10000
-  goal_success_rate: 0.95
+  goal_success_rate: 0.97
   stop_at_goal: true
   video_episodes: 2
 checkpoint:
