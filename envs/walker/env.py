@@ -18,6 +18,7 @@ from ..seeding import Seed
 from .abstraction import NUM_STATES
 from .core import WalkerBatch
 from .render import WalkerRenderer
+from .task import CONTROL_DT
 
 
 class WalkerEnv(EnvBase):
@@ -201,6 +202,11 @@ class WalkerEnv(EnvBase):
         return self.batch.torso_x
 
     # ------------------------------------------------------------------ extras
+    @property
+    def render_fps(self) -> int:
+        """Frames per second of a video of :meth:`render` frames, one per action: real time."""
+        return round(1.0 / CONTROL_DT)
+
     def render(self, index: int = 0) -> np.ndarray:
         """(H, W, 3) uint8 side view of walker ``index``, the camera following its torso."""
         if self._renderer is None:

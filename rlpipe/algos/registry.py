@@ -13,7 +13,7 @@ from torchrl.envs import EnvBase
 from rlpipe.config import Composed, ConfigError, RunConfig
 from rlpipe.run import session
 from rlpipe.run.session import Algorithm
-from rlpipe.run.worlds import FINITE_ENVS, finite_world, make_env
+from rlpipe.run.worlds import FINITE_ENVS, MODEL_ENVS, finite_world, make_env
 from rlpipe.scale.collectors import require_ray
 from rlpipe.tabular.runs import DP, LEARNER
 
@@ -50,13 +50,23 @@ def check_compatible(cfg: RunConfig) -> None:
         )
     if cfg.env.name in FINITE_ENVS:
         finite_world(cfg.env)
+    estimated = cfg.env.name in MODEL_ENVS and algo is DP  # DP on an estimated model
+    if (estimated or cfg.eval.goal_fraction is not None) and _continuous_walker(cfg):
+        raise ConfigError(
+            "env.continuous",
+            True,
+            "false: the walker's 16-state model is counted over the lecture's 4 actions "
+            f"({'algo ' + cfg.algo.name if estimated else 'eval.goal_fraction'} solves it)",
+            "does not fit",
+        )
     if cfg.eval.goal_fraction is not None and not (
-        algo.relative_goal and cfg.env.name in FINITE_ENVS
+        algo.relative_goal and cfg.env.name in FINITE_ENVS + MODEL_ENVS
     ):
         raise ConfigError(
             "eval.goal_fraction",
             cfg.eval.goal_fraction,
-            "null unless the algorithm measures a reference on a finite world (reinforce)",
+            "null unless the algorithm measures a reference on a finite world or the walker "
+            "(reinforce)",
             f"does not fit algo {cfg.algo.name} on env {cfg.env.name}",
         )
     _check_collection(cfg)
@@ -70,8 +80,12 @@ def check_compatible(cfg: RunConfig) -> None:
                 "a registered Gymnasium id such as LunarLander-v3, CartPole-v1 or rlpipe/Lander-v0",
                 "is unknown",
             )
-    if cfg.env.name in ("lander", "gym"):  # built once: their options are checked on building
+    if cfg.env.name in ("lander", "walker", "gym"):  # built once: options checked on building
         _check_actions(cfg, _probe_env(cfg.env))
+
+
+def _continuous_walker(cfg: RunConfig) -> bool:
+    return cfg.env.name in MODEL_ENVS and cfg.env.continuous
 
 
 def _probe_env(env_cfg) -> EnvBase:
@@ -96,8 +110,8 @@ def _check_actions(cfg: RunConfig, env: EnvBase) -> None:
     finally:
         env.close()
     if ALGOS[cfg.algo.name].discrete_actions and not discrete:
-        lander = cfg.env.name == "lander"
-        key, value = ("env.continuous", True) if lander else ("env.id", cfg.env.id)
+        own = cfg.env.name in ("lander", "walker")  # rlpipe's own MuJoCo worlds
+        key, value = ("env.continuous", True) if own else ("env.id", cfg.env.id)
         raise ConfigError(
             key,
             value,

@@ -17,6 +17,7 @@ from .schemas import (
     RunConfig,
     SweepConfig,
     TabularConfig,
+    WalkerEnvConfig,
     WandbConfig,
 )
 
@@ -39,6 +40,7 @@ __all__ = [
     "Schema",
     "SweepConfig",
     "TabularConfig",
+    "WalkerEnvConfig",
     "WandbConfig",
     "check",
     "compose_run",

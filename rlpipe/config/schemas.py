@@ -54,6 +54,30 @@ class LanderEnvConfig(Schema):
 
 
 @dataclass
+class WalkerEnvConfig(Schema):
+    """The MuJoCo walker (rlpipe.envs.WalkerEnv): the lecture's Cartoon Walker as physics."""
+
+    name: str = opt("walker", one_of("walker"))
+    """Registry key in rlpipe.run.worlds.ENVS."""
+    num_envs: int = opt(16, ge(1))
+    """Walkers stepped together in one call into MuJoCo."""
+    continuous: bool = False
+    """The four joint targets (Box(-1, 1, (4,))) instead of the lecture's four leg toggles."""
+    observation: str = opt("joints", one_of("index", "joints"))
+    """What the policy sees: the legs' 16-state index (int64, the lecture's single input) or
+    19 floats of joint angles, velocities, targets and foot contacts."""
+    max_steps: int | None = opt(None, optional(ge(1)))
+    """Time limit of an episode in actions (0.5 s each), kept by the env itself; null: its
+    100."""
+    model_frames: int = opt(12_800, ge(1))
+    """Frames of uniformly random actions (over num_envs walkers) from which the 16-state
+    model is estimated (envs.walker.abstraction.estimate_finite_mdp): what dynamic programming
+    solves on the walker, and REINFORCE's policy-iteration reference (eval.goal_fraction)."""
+    options: dict[str, Any] = opt(factory=dict)
+    """Further options passed to WalkerEnv: start_state, vary_physics, num_threads."""
+
+
+@dataclass
 class GymEnvConfig(Schema):
     """Any Gymnasium env through TorchRL's GymEnv (e.g. LunarLander-v3, CartPole-v1)."""
 
@@ -331,9 +355,11 @@ class EvalConfig(Schema):
     stop_at_goal: bool = False
     """End the run when the goal is confirmed."""
     goal_fraction: float | None = opt(None, optional(between(0.0, 1.0, low_open=True)))
-    """Finite worlds, policy-gradient runs: the goal return is this fraction of the return of
-    policy iteration's policy on the validation episodes (reference/policy_iteration_return in
-    summary.json) instead of goal_return; null: goal_return."""
+    """Finite worlds and the discrete MuJoCo walker, policy-gradient runs: the goal return is
+    this fraction of the return of policy iteration's policy (on the walker: on its estimated
+    16-state model, env.model_frames) on the validation episodes
+    (reference/policy_iteration_return in summary.json) instead of goal_return; null:
+    goal_return."""
 
 
 @dataclass
@@ -416,7 +442,12 @@ class SweepConfig(Schema):
     """backend ray: CPUs Ray reserves for each job (what limits how many run at once)."""
 
 
-ENV_SCHEMAS = {"finite": FiniteEnvConfig, "lander": LanderEnvConfig, "gym": GymEnvConfig}
+ENV_SCHEMAS = {
+    "finite": FiniteEnvConfig,
+    "lander": LanderEnvConfig,
+    "walker": WalkerEnvConfig,
+    "gym": GymEnvConfig,
+}
 ALGO_SCHEMAS = {
     "dp": DPConfig,
     "tabular": TabularConfig,

@@ -16,11 +16,11 @@ import torch
 from tensordict import TensorDictBase
 from torchrl.envs import EnvBase
 
-from rlpipe.envs import LanderEnv
+from rlpipe.envs import LanderEnv, WalkerEnv
 
 from . import stats, video
 
-RENDERING_ENVS = (LanderEnv,)
+RENDERING_ENVS = (LanderEnv, WalkerEnv)
 """Batched envs whose ``render(index)`` draws one member (and ``render_fps`` says its rate)."""
 SAFETY_STEPS = 100_000
 """Upper bound on steps of one round, for an env without a time limit."""
@@ -74,8 +74,8 @@ def recorded_episodes(
     env: EnvBase, policy: Policy, episodes: int, videos: int, folder: Path, stem: str
 ) -> Recorded:
     """``run_episodes`` with mp4 videos of the first ``videos`` episodes in ``folder`` where
-    the env renders (the lander). A renderer that cannot start or fails costs only the videos:
-    one warning line (video.py), and ``skipped`` names the cause."""
+    the env renders (the lander, the walker). A renderer that cannot start or fails costs only
+    the videos: one warning line (video.py), and ``skipped`` names the cause."""
     render = env.render if isinstance(env, RENDERING_ENVS) and videos else None
     problem = video.renderer_problem() if render else None
     if problem:

@@ -11,6 +11,8 @@ index): runs of different seeds share no stream, and the same seed gives the sam
     stream(seed, "test")            the test episodes: the final evaluation of the delivered
                                     policy and `rlpipe eval`; used for no decision
     stream(seed, "explore")         a tabular learner's own exploration generator
+    stream(seed, "model", 0 | 1)    the walkers (0) and the random actions (1) of the rollouts
+                                    the walker's 16-state model is estimated from
     stream(seed, "python" | "numpy" | "torch")   the global generators
 
 A batched world spawns one stream per member from the one it is given (rlpipe.envs.seeding),
@@ -33,6 +35,7 @@ PURPOSES = {
     "numpy": 5,
     "torch": 6,
     "explore": 7,
+    "model": 8,
 }
 
 

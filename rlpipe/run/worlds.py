@@ -18,8 +18,9 @@ import numpy as np
 from torchrl.envs import EnvBase, GymWrapper, RewardSum, StepCounter, TransformedEnv
 
 from rlpipe.config import ConfigError
-from rlpipe.envs import CartoonWalker, GridWorld, LanderEnv, MarsRover
+from rlpipe.envs import CartoonWalker, FiniteMDP, GridWorld, LanderEnv, MarsRover, WalkerEnv
 from rlpipe.envs.seeding import Seed, int_seeds
+from rlpipe.envs.walker.abstraction import count_transitions, finite_mdp_from_counts
 
 from .seeding import stream
 
@@ -64,6 +65,23 @@ def _lander_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
         raise ConfigError("env.options", dict(env_cfg.options), str(err), "is refused") from None
 
 
+def _walker_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
+    """The MuJoCo walker; its time limit is the env's own (no second one here)."""
+    options = dict(env_cfg.options)
+    if env_cfg.max_steps is not None:
+        options["max_steps"] = env_cfg.max_steps
+    try:
+        return WalkerEnv(
+            num_envs=num_envs,
+            continuous=env_cfg.continuous,
+            observation=env_cfg.observation,
+            seed=seed,
+            **options,
+        )
+    except (TypeError, ValueError) as err:
+        raise ConfigError("env.options", dict(env_cfg.options), str(err), "is refused") from None
+
+
 def _gym_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
     """A Gymnasium env through TorchRL's GymWrapper; several copies as a synchronous Gymnasium
     vector env in this process (GymEnv's own num_envs uses AsyncVectorEnv subprocesses: 4,000
@@ -99,14 +117,41 @@ ENVS: dict[str, Callable[[Any, int, int | None], EnvBase]] = {
     "grid_world": _finite_env,
     "cartoon_walker": _finite_env,
     "lander": _lander_env,
+    "walker": _walker_env,
     "gym": _gym_env,
 }
 FINITE_ENVS = ("mars_rover", "grid_world", "cartoon_walker")
+MODEL_ENVS = ("walker",)
+"""Worlds without a model of their own: dynamic programming solves a finite model estimated
+from their rollouts (``estimated_world``)."""
 
 
 def make_env(env_cfg, num_envs: int | None = None, seed: Seed = None) -> EnvBase:
     """A batched TorchRL env for ``env_cfg`` (num_envs defaults to the config's)."""
     return ENVS[env_cfg.name](env_cfg, num_envs or env_cfg.num_envs, seed)
+
+
+def estimated_world(cfg) -> tuple[FiniteMDP, dict[str, float]]:
+    """The walker's 16-state model (and a 17th, terminal state for a fall) estimated from
+    ``env.model_frames`` frames of uniformly random actions of ``env.num_envs`` walkers: the
+    walkers on stream (seed, model, 0), the actions on (seed, model, 1). Returns the model and
+    what it was estimated from (``model/*``: frames, the share of steps whose legs ended at
+    their targets, the (state, action) pairs seen)."""
+    env_cfg = cfg.env
+    steps = max(1, env_cfg.model_frames // env_cfg.num_envs)
+    env = make_env(env_cfg, seed=stream(cfg.seed, "model", 0))
+    try:
+        counts = count_transitions(env, steps, seed=stream(cfg.seed, "model", 1))
+    finally:
+        env.close()
+    mdp = finite_mdp_from_counts(counts, env.batch.task.start_state)
+    tried = counts.counts.sum(axis=2)
+    figures = {
+        "model/frames": steps * env_cfg.num_envs,
+        "model/legs_at_targets": counts.agreement,
+        "model/pairs_seen": int((tried > 0).sum()),
+    }
+    return mdp, figures
 
 
 def with_episode_returns(env: EnvBase) -> TransformedEnv:
