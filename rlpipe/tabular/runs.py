@@ -13,12 +13,12 @@ import torch
 from tensordict import TensorDictBase
 
 from rlpipe.run import worlds
-from rlpipe.run.evaluate import run_episodes
+from rlpipe.run.evaluate import recorded_episodes, run_episodes
 from rlpipe.run.protocol import Protocol
 from rlpipe.run.seeding import stream
 from rlpipe.run.session import Algorithm
 
-from . import dp, learners
+from . import dp, gaits, learners
 
 
 class TablePolicy:
@@ -59,28 +59,62 @@ def solve(cfg, mdp) -> dp.TabularResult:
 
 def train_dp(session) -> dict:
     cfg = session.cfg
-    mdp = worlds.finite_world(cfg.env)
+    estimated = cfg.env.name in worlds.MODEL_ENVS  # the walker: a model from its rollouts
+    mdp, model = worlds.estimated_world(cfg) if estimated else (worlds.finite_world(cfg.env), {})
     result = solve(cfg, mdp)
     for sweep, delta in enumerate(result.deltas, start=1):
         session.log({"train/delta": delta}, sweep)
     table = _dp_policy_table(cfg, mdp, result)
     session.save(0, {"tables": tables(result), "policy_table": np.asarray(table).tolist()})
     # No learning, nothing to select: the solution's policy plays the test episodes.
-    env = worlds.episodes_env(cfg, "test", cfg.eval.test_episodes)
-    figures = run_episodes(env, TablePolicy(table), cfg.eval.test_episodes).summary()
-    session.record(figures, result.iterations, prefix="final")
-    summary = {
-        **figures,
-        "train/iterations": result.iterations,
-        "train/frames": 0,
-        **tables(result),
-    }
-    print(
-        format_tables(
-            mdp, result, title=f"{cfg.algo.name} on {cfg.env.name}, gamma={cfg.algo.gamma}"
-        )
-    )
+    ev = cfg.eval
+    env = worlds.episodes_env(cfg, "test", ev.test_episodes)
+    try:
+        policy, videos = TablePolicy(table), session.run.videos
+        done = recorded_episodes(env, policy, ev.test_episodes, ev.video_episodes, videos, "final")
+        for i, video in enumerate(done.videos):
+            session.tracker.wandb.log_video(f"eval/video_{i}", str(video), result.iterations)
+        figures = done.stats.summary()
+        session.record(figures, result.iterations, prefix="final")
+        summary = {
+            **figures,
+            "train/iterations": result.iterations,
+            "train/frames": model.get("model/frames", 0),
+            **model,
+            **tables(result),
+            **({"video/skipped": done.skipped} if done.skipped else {}),
+        }
+        title = f"{cfg.algo.name} on {cfg.env.name}, gamma={cfg.algo.gamma}"
+        if estimated:
+            title += f", on the 16-state model estimated from {model['model/frames']:,} frames"
+        print(format_tables(mdp, result, title=title))
+        if estimated:
+            summary |= _compare_gaits(session, mdp, table, env, figures, result.iterations)
+    finally:
+        env.close()
     return summary
+
+
+def _compare_gaits(session, mdp, table, env, learned: dict, step: int) -> dict:
+    """Print the learned-model gait beside the lecture's, and play the lecture's gait on the
+    same test episodes in physics (``lecture/*``)."""
+    cfg = session.cfg
+    lines, figures = gaits.compare(mdp, table, cfg.algo.gamma)
+    worlds.reseed(env, stream(cfg.seed, "test"))
+    lecture = TablePolicy(gaits.lecture_policy(cfg.algo.gamma))
+    played = run_episodes(env, lecture, cfg.eval.test_episodes).summary("lecture")
+    session.record(played, step)
+    lines.append(
+        f"in physics, {cfg.eval.test_episodes} test episodes (95% intervals): the learned-model "
+        f"gait returns {_interval(learned, 'eval')}, the lecture's {_interval(played, 'lecture')}"
+    )
+    print("\n".join(lines))
+    return {**figures, **played}
+
+
+def _interval(figures: dict, prefix: str) -> str:
+    low, high = figures[f"{prefix}/mean_return_low"], figures[f"{prefix}/mean_return_high"]
+    return f"{figures[f'{prefix}/mean_return']:.1f} [{low:.1f}, {high:.1f}]"
 
 
 def train_learner(session) -> dict:
@@ -194,5 +228,5 @@ def format_tables(mdp, result: dp.TabularResult, title: str) -> str:
     return "\n".join(lines)
 
 
-DP = Algorithm(train=train_dp, policy=dp_policy, envs=worlds.FINITE_ENVS)
+DP = Algorithm(train=train_dp, policy=dp_policy, envs=worlds.FINITE_ENVS + worlds.MODEL_ENVS)
 LEARNER = Algorithm(train=train_learner, policy=learner_policy, envs=worlds.FINITE_ENVS)
