@@ -198,12 +198,12 @@ def test_ppo_takes_epochs_of_minibatches():
     assert any(not torch.equal(b, p) for b, p in zip(before, params))
 
 
-def test_the_single_value_input_is_the_scaled_state_index():
+def test_the_single_value_input_is_the_state_index():
     cfg, env = _walker(["env.observation=index"])
     actor = nets.policy_actor(cfg.algo, env)
     td = actor(env.reset())
     assert td["logits"].shape == (1, 4)
-    assert nets.StateIndex(16)(torch.tensor([0, 15])).squeeze(-1).tolist() == [0.0, 1.0]
+    assert nets.StateIndex(16)(torch.tensor([0, 15])).squeeze(-1).tolist() == [0.0, 15.0]
 
 
 @pytest.mark.parametrize("experiment", ["cartpole_reinforce", "mars_rover_dqn"])

@@ -11,9 +11,9 @@ lambda = 1). The gradient step is ``update()``. An episode still running when an
 keeps its earlier steps (taken by the previous policy): the collector's batches are short so
 that little of an episode is that stale.
 
-On a finite world the run also measures policy iteration's policy on the same evaluation
-episodes (``reference/policy_iteration_return``); ``eval.goal_fraction`` makes the goal a
-fraction of it.
+On a finite world (and on the discrete MuJoCo walker, through its estimated 16-state model) the
+run also measures policy iteration's policy on the same evaluation episodes
+(``reference/policy_iteration_return``); ``eval.goal_fraction`` makes the goal a fraction of it.
 """
 
 from __future__ import annotations
@@ -89,11 +89,17 @@ def train(session) -> dict:
 
 def _reference(session) -> dict[str, float]:
     """Policy iteration's policy (at the learner's gamma) played on the evaluation episodes;
-    with eval.goal_fraction, the goal becomes that fraction of its mean return."""
+    with eval.goal_fraction, the goal becomes that fraction of its mean return. On the discrete
+    walker, policy iteration solves the 16-state model estimated from its rollouts (the one
+    experiment=walker_mujoco_policy_iteration solves for the same seed and env)."""
     cfg = session.cfg
-    if cfg.env.name not in worlds.FINITE_ENVS:
+    if cfg.env.name in worlds.FINITE_ENVS:
+        mdp = worlds.finite_world(cfg.env)
+    elif cfg.env.name in worlds.MODEL_ENVS and not cfg.env.continuous:
+        mdp, _ = worlds.estimated_world(cfg)
+    else:
         return {}  # algos.registry.check_compatible refuses eval.goal_fraction here
-    policy = policy_iteration(worlds.finite_world(cfg.env), cfg.algo.gamma).policy
+    policy = policy_iteration(mdp, cfg.algo.gamma).policy
     env = worlds.episodes_env(cfg, "validation", cfg.eval.episodes)  # the validation episodes
     returns = run_episodes(env, TablePolicy(policy), cfg.eval.episodes)
     value = returns.summary()["eval/mean_return"]

@@ -65,14 +65,17 @@ def q_actor(algo, env: EnvBase) -> QValueActor:
 
 
 class StateIndex(nn.Module):
-    """The lecture's "single valued array" input: a state index 0..n-1 as one float in [0, 1]."""
+    """The lecture's "single valued array" input: a state index 0..n-1 as one float, the index
+    itself. Not scaled into [0, 1]: a gait alternates actions between neighbouring indices, and
+    at PyTorch's initial weights (|w| <= 1 for one input) the hidden units of a scaled index are
+    almost linear in it, so REINFORCE stayed in gaits that go nowhere (docs/design.md)."""
 
     def __init__(self, n_states: int):
         super().__init__()
-        self.scale = 1.0 / max(n_states - 1, 1)
+        self.n_states = n_states
 
     def forward(self, observation: torch.Tensor) -> torch.Tensor:
-        return observation.unsqueeze(-1).float() * self.scale
+        return observation.unsqueeze(-1).float()
 
 
 class ZeroValue(nn.Module):
