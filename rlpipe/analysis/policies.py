@@ -1,6 +1,6 @@
 """The policy a run leaves behind, re-created from its folder for analysis: the delivered
 checkpoint's greedy policy (or the one named) on the run's test worlds, as `rlpipe eval` builds
-it, and for a finite world the action it takes in every state."""
+it, and for a finite world (or the walker's 16 leg states) the action it takes in every state."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from tensordict import TensorDict, TensorDictBase
 
 from rlpipe.algos.registry import ALGOS
 from rlpipe.config import RlpipeError
+from rlpipe.envs.walker.abstraction import NUM_STATES as WALKER_STATES
 from rlpipe.run import checkpoint, worlds
 from rlpipe.run.folder import RunFolder
 from rlpipe.run.seeding import stream
@@ -53,17 +54,29 @@ def finite_policy_table(run_dir: str) -> np.ndarray:
     once (the observation in the run's encoding, and the state index, as the env gives them)."""
     cfg, env, policy = run_policy(run_dir, num_envs=1)
     env.close()
-    if cfg.env.name not in worlds.FINITE_ENVS:
-        raise RlpipeError(f"run {run_dir!r} is not on a finite world (env {cfg.env.name!r})")
-    mdp = worlds.finite_world(cfg.env)
-    states = torch.arange(mdp.n_states)
-    observation = states if cfg.env.observation == "index" else torch.eye(mdp.n_states)
-    td = TensorDict(
-        {
+    if cfg.env.name in worlds.MODEL_ENVS and _asks_states(cfg):
+        n = WALKER_STATES  # the walker: its 16 leg states (the fall is no state it acts in)
+        states = torch.arange(n)
+        entries = {"observation": states, "state": states}
+    elif cfg.env.name in worlds.FINITE_ENVS:
+        mdp = worlds.finite_world(cfg.env)
+        n, states = mdp.n_states, torch.arange(mdp.n_states)
+        observation = states if cfg.env.observation == "index" else torch.eye(n)
+        entries = {
             "observation": observation,
             "state": states,
             "action_mask": torch.from_numpy(mdp.action_mask),
-        },
-        batch_size=[mdp.n_states],
-    )
-    return policy(td)["action"].reshape(mdp.n_states).numpy().astype(int)
+        }
+    else:
+        raise RlpipeError(
+            f"run {run_dir!r} acts on no finite set of states (env {cfg.env.name!r}); allowed: "
+            "a finite world, or the walker with a tabular policy or env.observation=index"
+        )
+    td = TensorDict(entries, batch_size=[n])
+    return policy(td)["action"].reshape(n).numpy().astype(int)
+
+
+def _asks_states(cfg) -> bool:
+    """Whether a walker run's policy acts on the 16-state index: a table of DP, or a network
+    fed the index."""
+    return ALGOS[cfg.algo.name].envs is not None or cfg.env.observation == "index"
