@@ -19,6 +19,7 @@ BENCHMARKS = [
     "bench.dqn_variants",
     "bench.dqn_goals",
     "bench.pg_learning",
+    "bench.walker_learning",
     "bench.scaling",
     "bench.soak",
 ]
