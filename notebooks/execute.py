@@ -33,6 +33,12 @@ TRAINED = {
         "PAPER_RUN": ("paper_direct_landing", []),
         "TUNED_RUN": ("paper_direct_landing_tuned", []),
     },
+    "06_walker_physics": {
+        "PI_RUN": ("walker_mujoco_policy_iteration", []),
+        "REINFORCE_RUN": ("walker_mujoco_reinforce", []),
+        "PPO_RUN": ("walker_mujoco_ppo", []),
+        "PPO_CONTINUOUS_RUN": ("walker_mujoco_ppo_continuous", []),
+    },
 }
 """The runs of the notebooks that read runs (the others compute everything themselves)."""
 CELL_TIMEOUT_S = 1800

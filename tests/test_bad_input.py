@@ -41,6 +41,28 @@ BAD_CONFIG = [
         ["algo.minibatch_size", "100000", "frames_per_batch"],
     ),
     (["experiment=walker_reinforce", "env.start=42"], ["env.start", "42", "allowed"]),
+    # the MuJoCo walker
+    (["experiment=walker_mujoco_ppo", "env.observation=pixels"], ["env.observation", "joints"]),
+    (["experiment=walker_mujoco_ppo", "env.model_frames=0"], ["env.model_frames", ">= 1"]),
+    (["experiment=walker_mujoco_ppo", "env.max_steps=0"], ["env.max_steps", ">= 1"]),
+    (
+        ["experiment=walker_mujoco_ppo", "+env.options.start_state=5"],
+        ["env.options", "start_state", "a leg down"],
+    ),
+    (["experiment=walker_mujoco_ppo", "+env.options.bogus=1"], ["env.options", "vary_physics"]),
+    (
+        ["experiment=walker_mujoco_policy_iteration", "env.continuous=true"],
+        ["env.continuous", "4 actions", "policy_iteration"],
+    ),
+    (
+        ["experiment=walker_mujoco_reinforce", "env.continuous=true"],
+        ["env.continuous", "eval.goal_fraction"],
+    ),
+    (["experiment=walker_mujoco_ppo", "eval.goal_fraction=0.9"], ["eval.goal_fraction", "walker"]),
+    (
+        ["experiment=walker_mujoco_policy_iteration", "algo=q_learning"],
+        ["env", "walker", "does not fit"],
+    ),
     # list- and dict-valued keys
     ([DQN, "algo.hidden=[]"], ["algo.hidden", "[]", "non-empty list of integers"]),
     ([DQN, "algo.hidden=[[64,64]]"], ["algo.hidden", "[[64, 64]]", "list of integers"]),

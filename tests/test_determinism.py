@@ -23,6 +23,12 @@ TINY = [
 FAMILIES = {
     # dynamic programming: the sweeps are seed-free; the evaluation in the slippery world is not
     "dp": ["experiment=mars_rover_misstep_value_iteration"],
+    # on the walker's model estimated from seeded rollouts: another seed, another model
+    "walker_dp": [
+        "experiment=walker_mujoco_policy_iteration",
+        "env.model_frames=800",
+        "eval.video_episodes=0",
+    ],
     "dqn": [
         "experiment=mars_rover_dqn",
         "collector.total_frames=1536",
@@ -46,6 +52,17 @@ FAMILIES = {
         "eval.every_frames=512",
         "eval.video_episodes=0",
         "env.max_steps=100",
+    ],
+    "walker_ppo": [
+        "experiment=walker_mujoco_ppo_continuous",
+        "env.num_envs=4",
+        "collector.total_frames=512",
+        "collector.frames_per_batch=256",
+        "algo.minibatch_size=64",
+        "algo.epochs=2",
+        "logger.every_frames=256",
+        "eval.every_frames=512",
+        "eval.video_episodes=0",
     ],
 }
 

@@ -58,6 +58,7 @@ VARIANTS = [(name, []) for name in options("experiment")] + [
     ),
     ("lander_ppo", ["algo.anneal_lr=true", "algo.critic_loss=smooth_l1"]),
     ("lander_dqn", ["collector.workers=2", "collector.sync=false"]),
+    ("walker_mujoco_ppo", ["env.max_steps=20", "+env.options.vary_physics=false"]),
 ]
 DONE: set[int] = set()
 

@@ -16,6 +16,7 @@ EXPECTED = [
     "03_walker_policy_iteration_vs_gradients",
     "04_lander_dqn_analysis",
     "05_paper_reproduction",
+    "06_walker_physics",
 ]
 
 

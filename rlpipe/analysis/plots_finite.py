@@ -14,7 +14,7 @@ from matplotlib.axes import Axes
 from matplotlib.patches import FancyArrowPatch, Rectangle
 
 from rlpipe.envs import CartoonWalker, FiniteMDP, GridWorld, MarsRover
-from rlpipe.envs.cartoon_walker import BAD_STATES
+from rlpipe.envs.cartoon_walker import BAD_STATES, STROKE_REWARD
 
 GRID_ARROWS = {0: (0.0, -0.32), 1: (0.32, 0.0), 2: (0.0, 0.32), 3: (-0.32, 0.0)}
 """Grid-world action -> arrow (dx, dy) in image coordinates (rows grow downwards)."""
@@ -145,10 +145,13 @@ def greedy_path(
     return seen[:first], seen[first:]
 
 
-def draw_walker(ax: Axes, mdp: CartoonWalker, V: np.ndarray, policy: Sequence[int]) -> None:
+def draw_walker(ax: Axes, mdp: FiniteMDP, V: np.ndarray, policy: Sequence[int]) -> None:
     """The walker's 16 states (rows: left leg position, columns: right leg) coloured by V, the
     falling states (both legs up) hatched, and the gait: the cycle the greedy policy walks from
-    the start (dashed: the way into it)."""
+    the start (dashed: the way into it; red: a stroke, a move paid at least half the cartoon's
+    stroke). ``mdp``: the Cartoon Walker, or the MuJoCo walker's estimated model (its 17th
+    state, fallen, is not drawn)."""
+    V = np.asarray(V, dtype=float)[:16]
     image = ax.imshow(V.reshape(4, 4), cmap=CMAP)
     ax.figure.colorbar(image, ax=ax, shrink=0.8)
     rewards = mdp.expected_reward
@@ -164,7 +167,7 @@ def draw_walker(ax: Axes, mdp: CartoonWalker, V: np.ndarray, policy: Sequence[in
     path = [*way_in, *cycle, *cycle[:1]]
     for k, (a, b) in enumerate(zip(path, path[1:])):
         (ra, ca), (rb, cb) = divmod(a, 4), divmod(b, 4)
-        stroke = rewards[a, policy[a]] > 0
+        stroke = rewards[a, policy[a]] >= STROKE_REWARD / 2
         ax.add_patch(
             FancyArrowPatch(
                 (ca, ra),
