@@ -22,6 +22,7 @@ BENCHMARKS = [
     "bench.paper_ladder",
     "bench.lab",
     "bench.pg_learning",
+    "bench.walker_learning",
     "bench.scaling",
     "bench.tune_search",
     "bench.soak",

@@ -17,6 +17,7 @@ from .schemas import (
     RunConfig,
     SweepConfig,
     TabularConfig,
+    WalkerEnvConfig,
     WandbConfig,
 )
 from .tuning import Param, TuneConfig, load_space, override_value, parse_space, read_preset
@@ -40,6 +41,7 @@ __all__ = [
     "Schema",
     "SweepConfig",
     "TabularConfig",
+    "WalkerEnvConfig",
     "WandbConfig",
     "check",
     "compose_run",
