@@ -1,13 +1,22 @@
-"""The analysis notebooks run top to bottom with nbclient (as a user's Jupyter would), each in a
-fresh folder, and are committed without outputs."""
+"""The analysis notebooks: committed with the outputs `make notebooks` gave them on real runs (a
+reader sees the figures without running anything), and each runs top to bottom with nbclient (as
+a user's Jupyter would) in a fresh folder on its own small runs."""
 
 from __future__ import annotations
+
+import importlib.util
 
 import nbformat
 import pytest
 from nbclient import NotebookClient
 
 from conftest import REPO
+
+_spec = importlib.util.spec_from_file_location("notebooks_execute", REPO / "notebooks/execute.py")
+_execute = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_execute)
+TRAINED = _execute.TRAINED
+"""notebook -> {parameter: (experiment, overrides)}: the runs `make notebooks` shows it on."""
 
 NOTEBOOKS = sorted((REPO / "notebooks").glob("*.ipynb"))
 EXPECTED = [
@@ -28,19 +37,48 @@ def test_the_analysis_notebooks_are_there_and_in_the_readme():
         assert f"notebooks/{name}.ipynb" in readme, name
 
 
+def figures(notebook) -> list[dict]:
+    outputs = [out for cell in notebook.cells for out in cell.get("outputs", [])]
+    return [out for out in outputs if "image/png" in out.get("data", {})]
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_is_committed_without_outputs_and_takes_parameters(path):
+def test_notebook_is_committed_executed_and_takes_parameters(path):
+    """Executed by `make notebooks`: every code cell ran, in order, without an error, and the
+    figures are there; one cell takes the parameters, and the runs `make notebooks` handed in
+    are named in the cell it injected after it."""
     notebook = nbformat.read(path, as_version=4)
     nbformat.validate(notebook)
     code = [cell for cell in notebook.cells if cell.cell_type == "code"]
-    assert all(cell.outputs == [] and cell.execution_count is None for cell in code)
+    counts = [cell.execution_count for cell in code]
+    assert None not in counts, f"cells not executed: run `make notebooks` ({counts})"
+    assert counts == sorted(counts), "cells executed out of order"
+    errors = [out for cell in code for out in cell.outputs if out.output_type == "error"]
+    assert not errors, errors[0].get("ename")
+    assert figures(notebook), "no figure in the committed outputs"
     tagged = [cell for cell in code if "parameters" in cell.metadata.get("tags", [])]
     assert len(tagged) == 1, "one cell tagged 'parameters' (papermill's convention)"
+    injected = [cell for cell in code if "injected-parameters" in cell.metadata.get("tags", [])]
+    runs = TRAINED.get(path.stem, {})
+    if runs:
+        assert len(injected) == 1, "the runs make notebooks trained are injected after parameters"
+        for parameter, (experiment, _) in runs.items():
+            assert f'{parameter} = "runs/notebooks/{experiment}"' in injected[0].source
+    else:
+        assert not injected
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_runs_top_to_bottom(path, tmp_path):
     notebook = nbformat.read(path, as_version=4)
+    notebook.cells = [  # the runs of `make notebooks` are not in the repository: its own runs
+        cell
+        for cell in notebook.cells
+        if "injected-parameters" not in cell.metadata.get("tags", [])
+    ]
+    for cell in notebook.cells:
+        if cell.cell_type == "code":
+            cell.outputs, cell.execution_count = [], None
     client = NotebookClient(
         notebook,
         timeout=300,
@@ -48,6 +86,4 @@ def test_notebook_runs_top_to_bottom(path, tmp_path):
         resources={"metadata": {"path": str(tmp_path)}},
     )
     client.execute()  # raises CellExecutionError, with the cell and its traceback, on failure
-    outputs = [out for cell in notebook.cells for out in cell.get("outputs", [])]
-    figures = [out for out in outputs if "image/png" in out.get("data", {})]
-    assert figures, "the notebook drew nothing"
+    assert figures(notebook), "the notebook drew nothing"
