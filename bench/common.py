@@ -107,3 +107,36 @@ def run_experiment(
             rates = [r["eval/success_rate"] for r in summary["rows"] if "eval/success_rate" in r]
             summary["best/success_rate"] = max(rates) if rates else float("nan")
         return summary
+
+
+def add_override_option(parser, example: str) -> None:
+    """``--override NAME:KEY=VALUE`` (repeatable): an override for one preset's runs."""
+    parser.add_argument(
+        "--override",
+        action="append",
+        default=[],
+        metavar="NAME:KEY=VALUE",
+        help=f"an override for one preset's runs, e.g. {example} (shorter budgets: the "
+        "section says which were used)",
+    )
+
+
+def parse_overrides(items: list[str], names: tuple[str, ...] | list[str]) -> dict[str, list[str]]:
+    """``--override`` items (NAME:KEY=VALUE) as each preset's list of KEY=VALUE overrides;
+    exits with a message on a malformed item or an unknown NAME."""
+    extra: dict[str, list[str]] = {name: [] for name in names}
+    for item in items:
+        name, sep, override = item.partition(":")
+        if name not in extra or not sep or "=" not in override:
+            allowed = ", ".join(names)
+            sys.exit(f"--override {item!r}: expected NAME:KEY=VALUE with NAME one of {allowed}")
+        extra[name].append(override)
+    return extra
+
+
+def describe_overrides(extra: dict[str, list[str]]) -> str:
+    """The runs' budgets in a section's words: the presets' own, and which were overridden."""
+    overrides = [f"`{name}`: `{' '.join(o)}`" for name, o in extra.items() if o]
+    return "the presets' own budgets" + (
+        "; overridden: " + ", ".join(overrides) if overrides else " (no overrides)"
+    )

@@ -1,18 +1,31 @@
-"""The policy-gradient learning goals, measured: REINFORCE on the Cartoon Walker and on
-CartPole-v1, PPO (and A2C, PPO continuous) on the MuJoCo lander, beside lander_dqn's figure.
+"""The policy-gradient presets against their goals over 5 seeds, under the evaluation protocol
+(rlpipe/run/protocol.py): REINFORCE on the Cartoon Walker and on CartPole-v1, PPO on the MuJoCo
+lander (and, optionally, A2C and continuous-throttle PPO on it).
 
-Each run is the experiment preset as a user runs it (`rlpipe train experiment=NAME seed=S`);
-figures come from its summary.json: goal/frames, goal/episodes, goal/train_seconds (training wall
-clock, evaluations left out), goal/seconds (with them), the final greedy evaluation. The machine
-may be shared: the 1-minute load average before and after each run is in the table (above 2 on
-these 2 cores, other processes took part of the CPU and the seconds are inflated).
+Each run is the real `rlpipe train experiment=NAME seed=S` (W&B and videos off), judged on its
+delivered policy (the confirmed checkpoint, else the best by validation, else the newest) over
+its test episodes (summary.json's eval/*, episodes no decision was made on), with Wilson
+(success) and bootstrap (mean return) 95% intervals per seed and rliable's IQM with its
+stratified bootstrap 95% interval across seeds. A goal is "confirmed" during training when the
+policy met it on fresh held-out episodes (goal/frames); the verdict is on the test episodes.
 
-lander_dqn is not rerun: its figure is read from the dqn_vs_sb3 section of bench/results.md.
+Goals, the presets' own:
 
-    .venv/bin/python -m bench.pg_learning [--walker-seeds 5] [--cartpole-seeds 3]
-        [--lander-seeds 1] [--skip-lander] [--with-a2c] [--with-continuous]
+- ``walker_reinforce``: mean return >= 95% of policy iteration's (eval.goal_fraction; the
+  reference is summary.json's reference/policy_iteration_return).
+- ``cartpole_reinforce``: mean of the last 100 training episodes >= 450 (the lab's "solved",
+  solved/frames), confirmed by the greedy policy on held-out episodes; on test: mean >= 450.
+- ``lander_ppo``, ``lander_a2c``, ``lander_ppo_continuous``: mean return >= 200 and >= 95%
+  landed.
 
-(--lander-seeds counts lander_ppo's seeds; A2C and continuous PPO run seed 0.)
+The seeds run interleaved (seed 0 of every experiment, then seed 1, ...) so that the machine's
+load falls on all alike; the 1-minute load average before / after each run is in the table.
+
+    .venv/bin/python -m bench.pg_learning [--seeds 5] [--experiments NAME ...] [--with-a2c]
+        [--with-continuous] [--override NAME:KEY=VALUE ...] [--no-write]
+
+Writes its section (policy_gradients) of bench/results.md and the runs' summaries to
+bench/pg_learning.json.
 """
 
 from __future__ import annotations
@@ -20,133 +33,217 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import statistics
+import shlex
 import sys
+import time
+from pathlib import Path
 
-from bench.common import RESULTS, markdown_table, run_experiment, write_section
+from bench.common import (
+    add_override_option,
+    describe_overrides,
+    markdown_table,
+    parse_overrides,
+    run_experiment,
+    write_section,
+)
 
+LANDER = {"return": 200.0, "success": 0.95}
 GOALS = {
-    "walker_reinforce": "greedy mean >= 95% of policy iteration's (10 episodes of 100 steps)",
-    "cartpole_reinforce": "mean of the last 100 training episodes >= 450",
-    "lander_ppo": "greedy mean >= 200 over 100 episodes",
-    "lander_a2c": "greedy mean >= 200 over 100 episodes",
-    "lander_ppo_continuous": "greedy mean >= 200 over 100 episodes",
+    "walker_reinforce": {"fraction": 0.95},
+    "cartpole_reinforce": {"return": 450.0, "solved": True},
+    "lander_ppo": LANDER,
+    "lander_a2c": LANDER,
+    "lander_ppo_continuous": LANDER,
 }
-DQN_ROW = "**rlpipe lander_dqn (MuJoCo) median**"
+"""Experiment -> its preset's goal on the test episodes: a mean return (or a fraction of policy
+iteration's), a success rate; "solved": the preset asks for it over the last 100 training
+episodes (eval.goal_on=train_last_100)."""
+DEFAULT = ("walker_reinforce", "cartpole_reinforce", "lander_ppo")
+OPTIONAL = {"with_a2c": "lander_a2c", "with_continuous": "lander_ppo_continuous"}
 
 
-def _run(experiment: str, seed: int, extra: tuple[str, ...] = ()) -> dict:
-    before = os.getloadavg()[0]
-    summary = run_experiment(experiment, seed, extra)
-    return {**summary, "seed": seed, "load": f"{before:.1f} / {os.getloadavg()[0]:.1f}"}
-
-
-def _fmt(value, digits: int = 0) -> str:
-    return "not reached" if value is None else f"{value:.{digits}f}"
-
-
-def _row(experiment: str, s: dict) -> list:
-    reference = s.get("reference/policy_iteration_return")
-    beside = (
-        f"PI {reference:.0f}"
-        if reference is not None
-        else f"last 100: {_fmt(s.get('train/return_last_100'), 1)}"
+def parse_args() -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1 of every experiment")
+    parser.add_argument(
+        "--experiments",
+        nargs="*",
+        choices=list(GOALS),
+        default=list(DEFAULT),
+        metavar="NAME",
+        help=f"of {', '.join(GOALS)} (default: {', '.join(DEFAULT)})",
     )
-    success = s.get("eval/success_rate")
-    final = f"{s['eval/mean_return']:.1f} +- {s['eval/std_return']:.1f}"
+    parser.add_argument("--with-a2c", action="store_true", help="also lander_a2c")
+    parser.add_argument("--with-continuous", action="store_true", help="also lander_ppo_continuous")
+    add_override_option(parser, "lander_ppo:collector.total_frames=65536")
+    parser.add_argument(
+        "--no-write",
+        action="store_true",
+        help="print the section; leave results.md and pg_learning.json as they are",
+    )
+    args = parser.parse_args()
+    if args.seeds < 1:
+        parser.error("--seeds: at least 1")
+    return args
+
+
+def timed(experiment: str, seed: int, extra: list[str]) -> dict:
+    """One run of the preset; its summary.json with the command's wall clock and the load."""
+    before = os.getloadavg()[0]
+    start = time.perf_counter()
+    summary = run_experiment(experiment, seed, ("eval.video_episodes=0", *extra))
+    summary["bench/wall_s"] = time.perf_counter() - start
+    summary["bench/load"] = (before, os.getloadavg()[0])
+    return summary
+
+
+def target(summary: dict, goal: dict) -> float:
+    """The mean return the goal asks for (walker: a fraction of policy iteration's)."""
+    if "fraction" in goal:
+        return goal["fraction"] * summary["reference/policy_iteration_return"]
+    return goal["return"]
+
+
+def meets(summary: dict, goal: dict) -> bool:
+    """Whether the delivered policy meets the goal on the test episodes."""
+    if summary["eval/mean_return"] < target(summary, goal):
+        return False
+    return "success" not in goal or summary.get("eval/success_rate", 0.0) >= goal["success"]
+
+
+def wanted(goal: dict) -> str:
+    text = (
+        f"mean return >= {goal['fraction']:.0%} of policy iteration's"
+        if "fraction" in goal
+        else f"mean return >= {goal['return']:g}"
+    )
+    return text + (f" and >= {goal['success']:.0%} success" if "success" in goal else "")
+
+
+def _frames(summary: dict, key: str, missing: str) -> str:
+    return f"{int(summary[key]):,}" if key in summary else missing
+
+
+def row(seed: int, s: dict, goal: dict, success: bool) -> list:
+    cells = [seed]
+    if success:
+        cells.append(
+            f"{s['eval/success_rate']:.1%} [{s['eval/success_rate_low']:.1%}, "
+            f"{s['eval/success_rate_high']:.1%}]"
+        )
+    cells.append(
+        f"{s['eval/mean_return']:.1f} [{s['eval/mean_return_low']:.1f}, "
+        f"{s['eval/mean_return_high']:.1f}]"
+    )
+    if "fraction" in goal:
+        cells.append(f"{s['reference/policy_iteration_return']:.1f}")
+    if goal.get("solved"):
+        cells += [
+            _frames(s, "solved/frames", "not reached"),
+            f"{s['train/return_last_100']:.1f}" if "train/return_last_100" in s else "-",
+        ]
+    before, after = s["bench/load"]
     return [
-        experiment,
-        s["seed"],
-        _fmt(s.get("goal/frames")),
-        _fmt(s.get("goal/episodes")) if "goal/frames" in s else "not reached",
-        _fmt(s.get("goal/train_seconds"), 1),
-        _fmt(s.get("goal/seconds"), 1),
-        f"{s['time/total_s']:.1f}",
-        final + ("" if success is None else f" ({success:.0%} landed)"),
-        beside,
-        s["load"],
+        *cells,
+        "yes" if meets(s, goal) else "no",
+        _frames(s, "goal/frames", "not confirmed"),
+        f"{s['delivered/kind']} ({int(s['delivered/frames']):,})",
+        f"{int(s['train/frames']):,}",
+        f"{s['bench/wall_s'] / 60:.1f}",
+        f"{before:.1f} / {after:.1f}",
     ]
 
 
-def _median(runs: list[dict], key: str):
-    values = [r.get(key) for r in runs]
-    return statistics.median(values) if None not in values else None
+def section(experiment: str, summaries: list[dict]) -> list[str]:
+    from rlpipe.analysis.seeds import iqm_interval
 
-
-def dqn_figure() -> str:
-    """lander_dqn's median frames and training seconds to 200, as results.md has them."""
-    text = RESULTS.read_text() if RESULTS.exists() else ""
-    for line in text.splitlines():
-        if line.startswith(f"| {DQN_ROW}"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            return f"{cells[2]} frames and {cells[3]} s of training to 200 (median, dqn_vs_sb3)"
-    return "not in bench/results.md (the dqn_vs_sb3 section has not been measured here)"
+    goal, n = GOALS[experiment], len(summaries)
+    success = all("eval/success_rate" in s for s in summaries)  # where the env defines it
+    header = ["seed"]
+    if success:
+        header.append("test success [Wilson 95%]")
+    header.append("test mean return [95%]")
+    if "fraction" in goal:
+        header.append("policy iteration's return")
+    if goal.get("solved"):
+        header += [f"last 100 >= {goal['return']:g} at", "last 100 at the end"]
+    header += ["meets goal", "goal confirmed at", "delivered", "frames", "wall min"]
+    header.append("load before / after")
+    rows = [row(seed, s, goal, success) for seed, s in enumerate(summaries)]
+    episodes = sorted({int(s["eval/episodes"]) for s in summaries})
+    lines = [
+        f"### {experiment}",
+        "",
+        f"Goal: {wanted(goal)}, on the delivered policy's "
+        f"{' / '.join(map(str, episodes))} test episodes"
+        + (
+            "; the preset asks for it over the last 100 training episodes and confirms it on "
+            "held-out greedy episodes"
+            if goal.get("solved")
+            else ""
+        )
+        + ".",
+        "",
+        markdown_table(header, rows),
+        "",
+    ]
+    figures = [("eval/mean_return", ".1f", "mean return")]
+    if success:
+        figures.insert(0, ("eval/success_rate", ".1%", "success"))
+    for key, fmt, name in figures:
+        iqm, low, high = iqm_interval([s[key] for s in summaries])
+        lines.append(f"- Test {name} across seeds: IQM {iqm:{fmt}} [{low:{fmt}}, {high:{fmt}}]")
+    confirmed = sum("goal/frames" in s for s in summaries)
+    lines.append(f"- Goal confirmed during training on {confirmed} of {n} seeds")
+    met = sum(meets(s, goal) for s in summaries)
+    lines.append(
+        f"- Goal {wanted(goal)} on {n} of {n} seeds: met on {met} "
+        f"({'met' if met == n else 'NOT met'})"
+    )
+    return [*lines, ""]
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--walker-seeds", type=int, default=5)
-    parser.add_argument("--cartpole-seeds", type=int, default=3)
-    parser.add_argument("--lander-seeds", type=int, default=1)
-    parser.add_argument("--skip-lander", action="store_true")
-    parser.add_argument("--with-a2c", action="store_true")
-    parser.add_argument("--with-continuous", action="store_true")
-    parser.add_argument(
-        "--lander-override",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="an override for the lander runs, e.g. eval.goal_success_rate=null (the issue's "
-        "goal is the mean return alone; the presets also ask for 95%% landed)",
-    )
-    args = parser.parse_args()
-    plan = {"walker_reinforce": args.walker_seeds, "cartpole_reinforce": args.cartpole_seeds}
-    if not args.skip_lander:  # the goal is PPO's; A2C and continuous PPO: one seed, a figure
-        plan["lander_ppo"] = args.lander_seeds
-        if args.with_a2c:
-            plan["lander_a2c"] = 1
-        if args.with_continuous:
-            plan["lander_ppo_continuous"] = 1
-    lander = tuple(args.lander_override)
-    runs = {
-        name: [
-            _run(name, seed, lander if name.startswith("lander") else ()) for seed in range(count)
-        ]
-        for name, count in plan.items()
-    }
-    table = [_row(name, s) for name, results in runs.items() for s in results]
-    body = markdown_table(
-        [
-            "experiment",
-            "seed",
-            "frames to goal",
-            "episodes to goal",
-            "train s to goal",
-            "total s to goal",
-            "run s",
-            "final greedy return",
-            "beside",
-            "load before / after",
-        ],
-        table,
-    )
-    lines = [f"- `{name}`: {GOALS[name]}" for name in runs]
-    for name, results in runs.items():
-        met = sum(r.get("goal/frames") is not None for r in results)
-        frames, seconds = _median(results, "goal/frames"), _median(results, "goal/train_seconds")
-        lines.append(
-            f"- `{name}`: goal met by {met} of {len(results)} seeds; median "
-            f"{_fmt(frames)} frames, {_fmt(seconds, 1)} s of training"
+    args = parse_args()
+    names = list(dict.fromkeys(args.experiments))  # in order, once each
+    names += [name for flag, name in OPTIONAL.items() if getattr(args, flag) and name not in names]
+    extra = parse_overrides(args.override, list(GOALS))
+    start, runs = time.perf_counter(), {name: [] for name in names}
+    for seed in range(args.seeds):
+        for name in names:
+            runs[name].append(timed(name, seed, extra[name]))
+            wall = runs[name][-1]["bench/wall_s"]
+            print(f"[pg_learning] {name} seed {seed}: {wall:.0f} s", flush=True)
+    budgets = describe_overrides(extra)
+    lines = [
+        f"Seeds 0 to {args.seeds - 1} of every experiment, interleaved (seed 0 of each, then "
+        f"seed 1, ...), one run at a time; {budgets}. Whole benchmark "
+        f"{(time.perf_counter() - start) / 60:.1f} min on {os.cpu_count()} cores (one run keeps "
+        "one busy; a load average above that means other work took part of the CPU and the wall "
+        "clocks are inflated). Test: the delivered policy (the confirmed checkpoint, else the "
+        "best by validation, else the newest) on its test episodes, used for no decision. "
+        "Goal confirmed at: the frames at which the goal was met on fresh held-out episodes "
+        "during training. Success (lander): landed, at rest with both feet between the flags. "
+        "Wall min: the `rlpipe train` command from start to end.",
+        "",
+    ]
+    if any(o.startswith("eval.goal") for o in sum(extra.values(), [])):
+        lines[0] += (
+            " An override changed a run's goal: it confirmed that goal, the verdicts are the "
+            "preset's."
         )
-    if "lander_ppo" in runs:
-        lines.append(f"- `lander_dqn` for comparison: {dqn_figure()}")
-    if lander:
-        lines.append(f"- lander runs with the overrides `{' '.join(lander)}`")
-    body = "Goals:\n\n" + "\n".join(lines) + "\n\n" + body
-    RESULTS.with_name("pg_learning.json").write_text(json.dumps(runs, indent=1))
-    command = " ".join([".venv/bin/python -m bench.pg_learning", *sys.argv[1:]])
-    write_section("policy_gradients", body, command=command)
+    for name in names:
+        lines += section(name, runs[name])
+    body = "\n".join(lines)
     print(body)
+    if not args.no_write:
+        kept = {
+            name: [{k: v for k, v in s.items() if k != "rows"} for s in summaries]
+            for name, summaries in runs.items()
+        }
+        Path(__file__).with_name("pg_learning.json").write_text(json.dumps(kept, indent=1))
+        command = shlex.join([".venv/bin/python", "-m", "bench.pg_learning", *sys.argv[1:]])
+        write_section("policy_gradients", body, command=command)
 
 
 if __name__ == "__main__":

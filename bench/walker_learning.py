@@ -32,6 +32,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from bench.common import add_override_option, parse_overrides, write_section
+
 EXPERIMENTS = (
     "walker_mujoco_policy_iteration",
     "walker_mujoco_reinforce",
@@ -48,14 +50,7 @@ def parse_args() -> argparse.Namespace:
     parser.add_argument(
         "--only", nargs="*", default=list(EXPERIMENTS), choices=EXPERIMENTS, metavar="NAME"
     )
-    parser.add_argument(
-        "--override",
-        action="append",
-        default=[],
-        metavar="NAME:KEY=VALUE",
-        help="an override for one preset's runs, e.g. walker_mujoco_ppo:collector.total_frames="
-        "50000 (shorter budgets: the section says which were used)",
-    )
+    add_override_option(parser, "walker_mujoco_ppo:collector.total_frames=50000")
     parser.add_argument(
         "--no-write", action="store_true", help="print the section, leave results.md as it is"
     )
@@ -114,12 +109,7 @@ def main() -> None:
     args = parse_args()
     from bench.walker_report import report
 
-    extra: dict[str, list[str]] = {name: [] for name in EXPERIMENTS}
-    for item in args.override:
-        name, sep, override = item.partition(":")
-        if name not in EXPERIMENTS or not sep or "=" not in override:
-            sys.exit(f"--override {item!r}: expected NAME:KEY=VALUE with NAME one of {EXPERIMENTS}")
-        extra[name].append(override)
+    extra = parse_overrides(args.override, EXPERIMENTS)
     start, runs = time.perf_counter(), {name: [] for name in args.only}
     with tempfile.TemporaryDirectory() as tmp:
         for seed in range(args.seeds):
@@ -139,8 +129,6 @@ def main() -> None:
     Path(__file__).with_name("walker_learning.json").write_text(json.dumps(kept, indent=1))
     print(body)
     if not args.no_write:
-        from bench.common import write_section
-
         command = " ".join([".venv/bin/python -m bench.walker_learning", *sys.argv[1:]])
         write_section("walker_learning", body, command=command)
 

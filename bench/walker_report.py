@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 import statistics
 
-from bench.common import markdown_table
+from bench.common import describe_overrides, markdown_table
 
 PI = "walker_mujoco_policy_iteration"
 REINFORCE = "walker_mujoco_reinforce"
@@ -134,10 +134,7 @@ def report(runs: dict[str, list[dict]], extra: dict[str, list[str]], wall_s: flo
     summary_rows = []
     for name, (returns, speeds) in methods.items():
         summary_rows.append([name, len(returns), _iqm(returns, 1)[1], _iqm(speeds, 3)[1]])
-    overrides = [f"`{name}`: `{' '.join(o)}`" for name, o in extra.items() if o]
-    budgets = "the presets' own budgets" + (
-        "; overridden: " + ", ".join(overrides) if overrides else " (no overrides)"
-    )
+    budgets = describe_overrides(extra)
     lines = [
         f"Runs: {budgets}. Whole benchmark {wall_s / 60:.1f} min of wall clock on "
         f"{os.cpu_count()} cores shared with other work (the 1-minute load average before / "
