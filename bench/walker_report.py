@@ -96,15 +96,16 @@ def _goal_reinforce(runs: dict[str, list[dict]]) -> str:
     met_seeds = sum(ours >= GOAL_FRACTION * theirs for _, ours, theirs in pairs)
     iqm_ours, text_ours = _iqm([p[1] for p in pairs], 1)
     iqm_pi, text_pi = _iqm([p[2] for p in pairs], 1)
-    met = iqm_ours >= GOAL_FRACTION * iqm_pi
+    met = met_seeds == len(pairs)  # on every seed, as every rlpipe goal; the IQM beside it
     frames = [s.get("goal/frames") for s in runs[REINFORCE]]
     reached = sorted(f for f in frames if f is not None)
     median = f", median {statistics.median(reached):,.0f} frames" if reached else ""
     return (
         f"- Goal 1, REINFORCE >= {GOAL_FRACTION:.0%} of the learned-model policy iteration's "
-        f"return (same test episodes): **{'met' if met else 'not met'}**. IQM {text_ours} "
-        f"against {text_pi}: {iqm_ours / iqm_pi:.1%} (per seed, {', '.join(ratios)}; "
-        f"{met_seeds} of {len(pairs)} seeds at >= {GOAL_FRACTION:.0%}). REINFORCE's own goal "
+        f"return (same test episodes) on every seed: **{'met' if met else 'NOT met'}**, "
+        f"{met_seeds} of {len(pairs)} seeds at >= {GOAL_FRACTION:.0%} (per seed, "
+        f"{', '.join(ratios)}); IQM {text_ours} against {text_pi}: {iqm_ours / iqm_pi:.1%}. "
+        f"REINFORCE's own goal "
         f"(95% of policy iteration on its validation episodes, confirmed on 100 held-out ones) "
         f"was confirmed on {len(reached)} of {len(frames)} seeds{median}."
     )
@@ -120,11 +121,14 @@ def _goal_speed(methods: dict[str, tuple[list[float], list[float]]]) -> str:
     best = max(discrete, key=lambda name: discrete[name][0])
     ours, text = _iqm(methods[CONTINUOUS][1], 3)
     margin = ours / discrete[best][0]
-    met = ours > discrete[best][0]
+    slowest = min(methods[CONTINUOUS][1])
+    fastest = max(v for name, (_, speeds) in methods.items() if name != CONTINUOUS for v in speeds)
+    met = slowest > fastest  # every seed's walk faster than every discrete gait's on any seed
     return (
-        f"- Goal 2, continuous PPO walks faster than the best discrete gait: "
-        f"**{'met' if met else 'not met'}**. IQM speed {text} m/s against {best}'s "
-        f"{discrete[best][1]} m/s ({margin:.2f}x)."
+        f"- Goal 2, continuous PPO walks faster than the best discrete gait, on every seed: "
+        f"**{'met' if met else 'NOT met'}**. IQM speed {text} m/s against {best}'s "
+        f"{discrete[best][1]} m/s ({margin:.2f}x); its slowest seed {slowest:.3f} m/s against "
+        f"the fastest discrete run's {fastest:.3f} m/s."
     )
 
 
