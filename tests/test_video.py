@@ -84,3 +84,35 @@ def test_a_renderer_failing_mid_evaluation_costs_only_the_frames(tmp_path):
     recorded = recorded_episodes(env, idle, 6, 2, tmp_path / "videos", "final")
     assert recorded.videos == [] and "GL context lost" in recorded.skipped
     assert len(recorded.stats.returns) == 6
+
+
+MUJOCO_FIRST = """
+import mujoco  # before rlpipe: MuJoCo picks GLFW, which has no display here
+import rlpipe
+from rlpipe.run.video import renderer_problem
+problem = renderer_problem()
+print(problem)
+"""
+
+
+def test_mujoco_imported_before_rlpipe_is_a_named_problem_not_an_abort(tmp_path):
+    """In a notebook that imports torchrl (which imports mujoco) before rlpipe, MuJoCo has
+    chosen GLFW before rlpipe set MUJOCO_GL=osmesa; rendering there aborted the process. Now the
+    renderer check (which every video and frame strip asks first) names the cause and the fix."""
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "MUJOCO_GL")}
+    env.pop("PYOPENGL_PLATFORM", None)
+    done = subprocess.run(
+        [sys.executable, "-c", MUJOCO_FIRST],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    line = done.stdout.strip().splitlines()[-1]
+    assert "MuJoCo was imported before MUJOCO_GL=osmesa" in line and "glfw" in line, line
+    assert "fix: import rlpipe before torchrl or mujoco" in line

@@ -54,6 +54,9 @@ def renderer_problem() -> str | None:
     backend = os.environ.get("MUJOCO_GL", "").strip().lower()
     fix = FIXES.get(backend, OTHER_FIX)
     shown = f"MUJOCO_GL={backend or '(unset)'}"
+    mismatch = _backend_chosen_before(backend)
+    if mismatch:
+        return mismatch
     try:
         done = subprocess.run(
             [sys.executable, "-c", PROBE],
@@ -69,6 +72,25 @@ def renderer_problem() -> str | None:
     lines = [line.strip() for line in done.stderr.splitlines() if line.strip()]
     cause = lines[-1] if lines else f"the probe process ended with exit code {done.returncode}"
     return f"the renderer ({shown}) cannot start: {cause}; fix: {fix}"
+
+
+def _backend_chosen_before(backend: str) -> str | None:
+    """MuJoCo picks its GL backend from MUJOCO_GL when it is first imported: where it was imported
+    before rlpipe set ``MUJOCO_GL=osmesa`` (e.g. through torchrl, in a notebook that imports it
+    first), this process renders with another backend than the probe (GLFW without a display
+    aborts the process). The mismatch, in one line, or None."""
+    mujoco = sys.modules.get("mujoco")
+    context = getattr(mujoco, "GLContext", None)
+    if context is None or backend not in ("osmesa", "egl"):
+        return None
+    used = context.__module__.rsplit(".", 1)[-1]
+    if used == backend:
+        return None
+    return (
+        f"MuJoCo was imported before MUJOCO_GL={backend} was set and renders with {used} in "
+        f"this process; fix: import rlpipe before torchrl or mujoco, or set MUJOCO_GL={backend} "
+        "before Python starts"
+    )
 
 
 def warn_skipped(problem: str) -> None:
