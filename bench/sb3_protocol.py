@@ -72,6 +72,9 @@ class SB3Session:
         clocks = {"time/elapsed_s": elapsed, "time/train_s": elapsed - self.eval_seconds}
         self.rows.append({"step": frames, **figures, **clocks})
 
+    def validated(self, frames: int, best: tuple[float, ...]) -> None:
+        """After a validation: an SB3 run has no validation hook (rlpipe tune's), so nothing."""
+
     def save(self, frames: int, state: dict, kind: str = "step", score=None) -> None:
         checkpoint.save(
             self.run.checkpoints, self.experiment, frames, self.elapsed(), state, 1, kind, score
