@@ -162,10 +162,10 @@ def main() -> None:
                 results.setdefault((budget, library), []).append(run(seed, budget))
                 loads.append(os.getloadavg()[0])
                 print(f"[dqn_vs_sb3] seed {seed}, {budget} frames, {library} done", flush=True)
-    table, lines, figures = tables(results)
-    (HERE / "dqn_vs_sb3.json").write_text(
+    (HERE / "dqn_vs_sb3.json").write_text(  # first: the runs are hours, the tables seconds
         json.dumps({f"{b} {lib}": runs for (b, lib), runs in results.items()}, indent=1)
     )
+    table, lines, figures = tables(results)
     plot(results, HERE / "dqn_vs_sb3.png")
     body = "\n\n".join(
         [

@@ -68,12 +68,14 @@ def test_run_folder_holds_the_contract(learner_run):
         "eval/std_return",
         "eval/episodes",
         "time/total_s",
+        "time/train_s",
         "train/frames",
         "result/Q",
         "result/policy",
     ):
         assert key in summary, key
     assert summary["train/frames"] == 3000
+    assert 0 < summary["time/train_s"] < summary["time/total_s"]  # evaluations left out
     assert summary["eval/mean_return"] == pytest.approx(100.0)  # greedy: left to state 1
     assert checkpoint.latest(learner_run / "checkpoints").name == "step_000000003000.pt"
 

@@ -31,3 +31,39 @@ def test_an_sb3_run_goes_through_the_protocol():
     assert summary["eval/episodes"] == 3 and np.isfinite(summary["eval/mean_return"])
     assert summary["delivered/kind"] in ("confirmed", "best", "newest")
     assert summary["train/frames"] == 2000 and summary["delivered/frames"] in (1000, 2000)
+
+
+def test_the_comparison_reports_tiny_real_runs_of_both_libraries(tmp_path, monkeypatch):
+    """bench.dqn_vs_sb3's tables, goals and curves on one tiny real run of each library (its
+    5-seed run is hours: a key one library's summary lacks must fail here, not at its end)."""
+    from bench import dqn_vs_sb3
+
+    tiny = (
+        "eval.every_frames=1000",
+        "eval.episodes=2",
+        "eval.num_envs=2",
+        "eval.confirm_episodes=2",
+        "eval.test_episodes=3",
+        "collector.init_random_frames=200",
+    )
+    monkeypatch.setattr(dqn_vs_sb3, "run_experiment", _with(dqn_vs_sb3.run_experiment, tiny))
+    from bench import sb3_protocol
+
+    results = {  # 2000-frame runs filed under the 100k budget, so that its goal line is drawn
+        (100_000, "rlpipe"): [dqn_vs_sb3.run_rlpipe(0, 2000)],
+        (100_000, "SB3 (RL Zoo)"): [sb3_protocol.run_sb3(0, 2000, tiny)],
+    }
+    table, lines, figures = dqn_vs_sb3.tables(results)
+    assert table.count("\n") == 3 and len(lines) == 3  # 2 runs; 2 libraries and P(improvement)
+    assert all(np.isfinite(f["train_s"]) and f["train_s"] > 0 for f in figures.values())
+    (goal,) = dqn_vs_sb3.goals(figures, [100_000])
+    assert "At 100k frames" in goal and goal.endswith(("met", "NOT met"))
+    dqn_vs_sb3.plot(results, tmp_path / "curves.png")
+    assert (tmp_path / "curves.png").stat().st_size > 0
+
+
+def _with(run, extra):
+    def run_with(experiment, seed, overrides=()):
+        return run(experiment, seed, (*overrides, *extra))
+
+    return run_with

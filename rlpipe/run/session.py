@@ -232,6 +232,7 @@ def train(composed: Composed, algorithm: Algorithm) -> int:
             signal.signal(s, h)
     summary = {**result, **session.first_crossing, **session.goal}
     summary["time/total_s"] = session.elapsed()
+    summary["time/train_s"] = summary["time/total_s"] - session.eval_seconds  # less evaluations
     if session.signal is not None:
         summary["run/interrupted_by"] = signal.Signals(session.signal).name
     if session.stopped_by is not None:
