@@ -73,6 +73,20 @@ def markdown_table(header: list[str], rows: list[list[object]]) -> str:
     return "\n".join(lines)
 
 
+def train_command(experiment: str, seed: int, folder: Path, extra=()) -> list[str]:
+    """The real `rlpipe train` command line of one benchmark run (W&B off, no progress bar)."""
+    return [
+        str(Path(sys.executable).with_name("rlpipe")),
+        "train",
+        f"experiment={experiment}",
+        f"seed={seed}",
+        f"run_dir={folder}",
+        "logger.wandb.mode=disabled",
+        "logger.progress=never",
+        *extra,
+    ]
+
+
 def run_experiment(
     experiment: str, seed: int, extra: tuple[str, ...] = (), best_success: bool = False
 ) -> dict:
@@ -81,17 +95,9 @@ def run_experiment(
     the best validation success rate under "best/success_rate"."""
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "run"
-        command = [
-            str(Path(sys.executable).with_name("rlpipe")),
-            "train",
-            f"experiment={experiment}",
-            f"seed={seed}",
-            f"run_dir={folder}",
-            "logger.wandb.mode=disabled",
-            "logger.progress=never",
-            *extra,
-        ]
-        subprocess.run(command, check=True, capture_output=True)
+        subprocess.run(
+            train_command(experiment, seed, folder, extra), check=True, capture_output=True
+        )
         summary = json.loads((folder / "summary.json").read_text())
         with open(folder / "metrics.csv", newline="") as handle:  # the validation rows
             summary["rows"] = [

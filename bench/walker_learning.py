@@ -32,7 +32,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench.common import add_override_option, parse_overrides, write_section
+from bench.common import add_override_option, parse_overrides, train_command, write_section
 
 EXPERIMENTS = (
     "walker_mujoco_policy_iteration",
@@ -41,7 +41,7 @@ EXPERIMENTS = (
     "walker_mujoco_ppo_continuous",
 )
 PI = EXPERIMENTS[0]
-QUIET = ("logger.wandb.mode=disabled", "logger.progress=never", "eval.video_episodes=0")
+QUIET = ("eval.video_episodes=0",)
 
 
 def parse_args() -> argparse.Namespace:
@@ -59,15 +59,7 @@ def parse_args() -> argparse.Namespace:
 
 def train(name: str, seed: int, folder: Path, extra: list[str]) -> float:
     """One run through the real `rlpipe` command; its wall-clock seconds."""
-    command = [
-        str(Path(sys.executable).with_name("rlpipe")),
-        "train",
-        f"experiment={name}",
-        f"seed={seed}",
-        f"run_dir={folder}",
-        *QUIET,
-        *extra,
-    ]
+    command = train_command(name, seed, folder, (*QUIET, *extra))
     start = time.perf_counter()
     subprocess.run(command, check=True, capture_output=True)
     return time.perf_counter() - start

@@ -50,37 +50,39 @@ def _finite_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
     return TransformedEnv(env, StepCounter(max_steps=env_cfg.max_steps))
 
 
-def _lander_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
+def _with_options(env_cfg, make, **kwargs) -> EnvBase:
+    """``make(**kwargs, **env.options)`` (with ``env.max_steps`` as the env's own time limit); an
+    option the env refuses is one config error."""
     options = dict(env_cfg.options)
     if env_cfg.max_steps is not None:
         options["max_steps"] = env_cfg.max_steps
     try:
-        return LanderEnv(
-            num_envs=num_envs,
-            task=env_cfg.task,
-            continuous=env_cfg.continuous,
-            seed=seed,
-            **options,
-        )
+        return make(**kwargs, **options)
     except (TypeError, ValueError) as err:
         raise ConfigError("env.options", dict(env_cfg.options), str(err), "is refused") from None
+
+
+def _lander_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
+    return _with_options(
+        env_cfg,
+        LanderEnv,
+        num_envs=num_envs,
+        task=env_cfg.task,
+        continuous=env_cfg.continuous,
+        seed=seed,
+    )
 
 
 def _walker_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
     """The MuJoCo walker; its time limit is the env's own (no second one here)."""
-    options = dict(env_cfg.options)
-    if env_cfg.max_steps is not None:
-        options["max_steps"] = env_cfg.max_steps
-    try:
-        return WalkerEnv(
-            num_envs=num_envs,
-            continuous=env_cfg.continuous,
-            observation=env_cfg.observation,
-            seed=seed,
-            **options,
-        )
-    except (TypeError, ValueError) as err:
-        raise ConfigError("env.options", dict(env_cfg.options), str(err), "is refused") from None
+    return _with_options(
+        env_cfg,
+        WalkerEnv,
+        num_envs=num_envs,
+        continuous=env_cfg.continuous,
+        observation=env_cfg.observation,
+        seed=seed,
+    )
 
 
 def _gym_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
