@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import datetime as _dt
+import hashlib
 import json
 import os
 import platform
@@ -11,6 +12,8 @@ import re
 import subprocess
 import sys
 import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 RESULTS = Path(__file__).with_name("results.md")
@@ -113,6 +116,134 @@ def run_experiment(
             rates = [r["eval/success_rate"] for r in summary["rows"] if "eval/success_rate" in r]
             summary["best/success_rate"] = max(rates) if rates else float("nan")
         return summary
+
+
+ROOT = Path(__file__).resolve().parent.parent
+RUN_INPUTS = ("rlpipe", "configs", "envs", "pyproject.toml")
+"""What decides a benchmark run's outcome: a stored run counts only while these are unchanged."""
+NOT_RUN_INPUTS = ("configs/tune",)
+"""Under RUN_INPUTS but read by no training run (`rlpipe tune`'s search spaces)."""
+
+
+def code_identity(paths=RUN_INPUTS) -> str:
+    """A hash of the files under ``paths`` (relative to the repository), uncommitted changes
+    included: two runs with the same identity ran the same code and presets."""
+    digest = hashlib.sha256()
+    for top in paths:
+        top = ROOT / top
+        files = [top] if top.is_file() else sorted(top.rglob("*"))
+        for path in files:
+            relative = path.relative_to(ROOT).as_posix()
+            if relative.startswith(NOT_RUN_INPUTS) or not path.is_file():
+                continue
+            if "__pycache__" not in path.parts and path.suffix != ".pyc":
+                digest.update(relative.encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+class RunStore:
+    """Each finished benchmark run as one JSON file (``bench/raw/SECTION/KEY.json``), so a bench
+    that runs for hours (or over several sessions) loses at most the runs under way: a rerun
+    reuses the runs already on disk, as long as they ran the same code (``code_identity`` of
+    ``inputs``: a run of older code or presets is ignored and redone; ``fresh=True`` forgets
+    them all; ``RLPIPE_BENCH_RAW`` puts the stores elsewhere). Processes sharing a store share
+    its work: a run under way is claimed (``KEY.claim`` holds the process id) and another
+    process skips it, so one process per core can work through the same list of runs and the
+    last to finish reports them all."""
+
+    def __init__(self, section: str, fresh: bool = False, inputs=RUN_INPUTS):
+        raw = os.environ.get("RLPIPE_BENCH_RAW") or Path(__file__).with_name("raw")
+        self.folder = Path(raw) / section
+        self.code = code_identity(inputs)
+        if fresh and self.folder.exists():
+            for old in [*self.folder.glob("*.json"), *self.folder.glob("*.claim")]:
+                old.unlink()
+        self.folder.mkdir(parents=True, exist_ok=True)
+
+    def path(self, key: str, suffix: str = ".json") -> Path:
+        return self.folder / (re.sub(r"[^A-Za-z0-9_.-]+", "_", key) + suffix)
+
+    def get(self, key: str) -> dict | None:
+        """The stored run of ``key`` if it ran the current code, else None."""
+        path = self.path(key)
+        record = json.loads(path.read_text()) if path.exists() else None
+        if record is not None and record.get("code") != self.code:
+            print(f"[{self.folder.name}] {key}: stored run of other code, not used", flush=True)
+            return None
+        return record
+
+    def _claim(self, key: str) -> bool:
+        """Claim ``key`` for this process; False if a live process holds it."""
+        claim = self.path(key, ".claim")
+        try:
+            with open(claim, "x") as handle:
+                handle.write(str(os.getpid()))
+            return True
+        except FileExistsError:
+            try:
+                os.kill(int(claim.read_text() or 0), 0)
+                return False  # its holder still runs
+            except (ProcessLookupError, ValueError):
+                claim.unlink(missing_ok=True)  # a crashed holder's claim
+                return self._claim(key)
+
+    def run(self, key: str, fn, *args) -> dict | None:
+        """The stored record of ``key``; else, unless another process has claimed it (then
+        None), ``fn(*args)`` stored with the load average before and after it (``load/before``,
+        ``load/after``), the cores it could use (``cpus``) and the code it ran (``code``)."""
+        record = self.get(key)
+        if record is not None or not self._claim(key):
+            return record
+        try:
+            before, start = os.getloadavg()[0], time.perf_counter()
+            record = fn(*args)
+            record = {**record, "load/before": before, "load/after": os.getloadavg()[0]}
+            record["cpus"] = sorted(os.sched_getaffinity(0))  # the cores this run could use
+            record["code"] = self.code
+            tmp = self.path(key, ".json.tmp")
+            tmp.write_text(json.dumps(record))
+            tmp.replace(self.path(key))
+            print(f"[{self.folder.name}] {key}: {time.perf_counter() - start:.0f} s", flush=True)
+        finally:
+            self.path(key, ".claim").unlink(missing_ok=True)
+        return record
+
+    def run_many(self, jobs: dict, workers: int = 1) -> dict:
+        """``jobs``: {key: (fn, *args)}; runs those not stored, ``workers`` at a time (each a
+        thread waiting on its own subprocess), and returns {key: record} once every one is
+        stored. A run that fails stops the bench after the others end (theirs are kept); runs
+        another process still holds end it with one line saying so."""
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(self.run, key, fn, *args) for key, (fn, *args) in jobs.items()]
+            for future in futures:
+                future.exception()  # wait for all before raising the first failure
+            for future in futures:
+                future.result()
+        records = {key: self.get(key) for key in jobs}
+        if missing := [key for key, record in records.items() if record is None]:
+            sys.exit(
+                f"[{self.folder.name}] {len(missing)} run(s) not stored yet ({missing[0]!r}...): "
+                "another process holds them; rerun this command after it ends (stored runs are "
+                "reused)"
+            )
+        return records
+
+
+def add_fresh_option(parser, section: str) -> None:
+    parser.add_argument(
+        "--fresh",
+        action="store_true",
+        help=f"forget the runs stored in bench/raw/{section} (else a rerun reuses the runs of "
+        "the same code stored there)",
+    )
+
+
+def run_key(experiment: str, seed: int, extra=()) -> str:
+    """A stored run's key: the preset, the seed and (hashed) its overrides."""
+    key = f"{experiment}-seed{seed}"
+    if extra:
+        key += "-" + hashlib.sha256("\n".join(extra).encode()).hexdigest()[:10]
+    return key
 
 
 def add_override_option(parser, example: str) -> None:

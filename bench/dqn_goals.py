@@ -19,9 +19,8 @@ import argparse
 import os
 import statistics
 import time
-from concurrent.futures import ThreadPoolExecutor
 
-from bench.common import markdown_table, run_experiment, write_section
+from bench.common import RunStore, add_fresh_option, markdown_table, run_experiment, write_section
 
 RUNS = {
     "lander_dqn": {"success": 0.97, "return": 250.0, "minutes": 4.0},
@@ -97,12 +96,13 @@ def main() -> None:
     parser.add_argument("--experiments", nargs="*", choices=list(RUNS), default=list(RUNS))
     parser.add_argument("--jobs", type=int, default=1, help="runs at a time (each uses a core)")
     parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
+    add_fresh_option(parser, "dqn_goals")
     args = parser.parse_args()
     load_before = os.getloadavg()[0]
     jobs = [(name, seed) for name in args.experiments for seed in range(args.seeds)]
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:  # each job is a subprocess
-        futures = {job: pool.submit(timed, *job) for job in jobs}
-        summaries = {job: future.result() for job, future in futures.items()}
+    store = RunStore("dqn_goals", fresh=args.fresh)
+    stored = store.run_many({f"{n}-seed{s}": (timed, n, s) for n, s in jobs}, workers=args.jobs)
+    summaries = {(n, s): stored[f"{n}-seed{s}"] for n, s in jobs}
     lines = [
         f"Seeds 0 to {args.seeds - 1}, {args.jobs} run(s) at a time; load average "
         f"{load_before:.2f} before, {os.getloadavg()[0]:.2f} after (2 cores: one run keeps one "

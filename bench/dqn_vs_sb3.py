@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
+import sys
 from pathlib import Path
 
 import numpy as np
 
-from bench.common import markdown_table, run_experiment, write_section
+from bench.common import RUN_INPUTS, RunStore, markdown_table, run_experiment, write_section
 
 EXPERIMENT = "lunarlander_box2d_dqn"
 GOAL = 200.0
@@ -153,28 +153,69 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--budgets", type=int, nargs="+", default=[100_000, 300_000])
     parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
+    parser.add_argument(
+        "--fresh", action="store_true", help="forget the runs stored in bench/raw/dqn_vs_sb3"
+    )
+    parser.add_argument(
+        "--report-only",
+        action="store_true",
+        help="run nothing: report the stored runs (e.g. after one process per budget)",
+    )
+    parser.add_argument(
+        "--order",
+        choices=["up", "down"],
+        default="up",
+        help="seeds in this order (a second process sharing the work: down)",
+    )
+    parser.add_argument(
+        "--libraries",
+        nargs="+",
+        choices=list(LIBRARIES),
+        default=list(LIBRARIES),
+        help="run only these libraries' runs (the report needs both: another process's)",
+    )
     args = parser.parse_args()
-    results: dict = {}
-    loads = [os.getloadavg()[0]]
-    for seed in range(args.seeds):  # interleaved: compared runs meet the same load
+    store = RunStore("dqn_vs_sb3", fresh=args.fresh, inputs=(*RUN_INPUTS, "bench/sb3_protocol.py"))
+    seeds = range(args.seeds) if args.order == "up" else range(args.seeds - 1, -1, -1)
+    for seed in seeds:  # interleaved: compared runs meet the same load
         for budget in args.budgets:
-            for library, run in LIBRARIES.items():
-                results.setdefault((budget, library), []).append(run(seed, budget))
-                loads.append(os.getloadavg()[0])
-                print(f"[dqn_vs_sb3] seed {seed}, {budget} frames, {library} done", flush=True)
-    (HERE / "dqn_vs_sb3.json").write_text(  # first: the runs are hours, the tables seconds
+            for library in args.libraries:
+                key, run = f"{budget}-{library}-seed{seed}", LIBRARIES[library]
+                if not args.report_only and store.run(key, run, seed, budget) is not None:
+                    print(f"[dqn_vs_sb3] seed {seed}, {budget} frames, {library} done", flush=True)
+    results: dict = {}
+    for seed in range(args.seeds):
+        for budget in args.budgets:
+            for library in LIBRARIES:
+                key = f"{budget}-{library}-seed{seed}"
+                if (record := store.get(key)) is None:
+                    sys.exit(
+                        f"bench.dqn_vs_sb3: run {key!r} is not in {store.folder} (another "
+                        "process may still be running it; report with --report-only after it)"
+                    )
+                results.setdefault((budget, library), []).append(record)
+    (HERE / "dqn_vs_sb3.json").write_text(
         json.dumps({f"{b} {lib}": runs for (b, lib), runs in results.items()}, indent=1)
     )
     table, lines, figures = tables(results)
     plot(results, HERE / "dqn_vs_sb3.png")
+    records = [s for runs in results.values() for s in runs]
+    loads = [s[k] for s in records for k in ("load/before", "load/after") if k in s]
+    pinned = all(len(s.get("cpus", ())) == 1 for s in records)
     body = "\n\n".join(
         [
-            f"{args.seeds} seeds per library and budget, run one after the other (one run at a "
-            f"time), load average {min(loads):.2f} to {max(loads):.2f} between runs (2 cores: a "
-            "run keeps one busy). Final test return: the delivered policy (confirmed, else best "
-            "by validation, else newest) on the same 1000 test episodes for both libraries, with "
-            "its bootstrap 95% interval; across seeds the IQM with rliable's stratified bootstrap "
-            "interval. Training seconds leave out evaluation for both.",
+            f"{args.seeds} seeds per library and budget, interleaved seed by seed, "
+            + (
+                "each run pinned to one core (one process per core, each running its runs one "
+                "after the other)"
+                if pinned
+                else "one run at a time"
+            )
+            + f", load average {min(loads):.2f} to {max(loads):.2f} around the runs (2 cores). "
+            "Final test return: the delivered policy (confirmed, else best by validation, else "
+            "newest) on the same 1000 test episodes for both libraries, with its bootstrap 95% "
+            "interval; across seeds the IQM with rliable's stratified bootstrap interval. "
+            "Training seconds leave out evaluation for both.",
             table,
             "\n".join(lines),
             "Goals (issue 18):\n\n" + "\n".join(goals(figures, args.budgets)),

@@ -13,9 +13,8 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-from concurrent.futures import ThreadPoolExecutor
 
-from bench.common import markdown_table, run_experiment, write_section
+from bench.common import RunStore, add_fresh_option, markdown_table, run_experiment, write_section
 
 LAB_EPISODES = 534
 """Episodes to solve in the course's public lab."""
@@ -28,17 +27,18 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2, help="runs at a time (each uses a core)")
     parser.add_argument("--experiments", nargs="*", choices=EXPERIMENTS, default=list(EXPERIMENTS))
     parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
+    add_fresh_option(parser, "lab")
     args = parser.parse_args()
     from rlpipe.analysis.seeds import iqm_interval
 
     load_before = os.getloadavg()[0]
     jobs = [(name, seed) for name in args.experiments for seed in range(args.seeds)]
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = {
-            job: pool.submit(run_experiment, job[0], job[1], ("eval.video_episodes=0",))
-            for job in jobs
-        }
-        results = {job: f.result() for job, f in futures.items()}
+    store = RunStore("lab", fresh=args.fresh)
+    extra = ("eval.video_episodes=0",)
+    stored = store.run_many(
+        {f"{n}-seed{s}": (run_experiment, n, s, extra) for n, s in jobs}, workers=args.jobs
+    )
+    results = {(n, s): stored[f"{n}-seed{s}"] for n, s in jobs}
     rows, lines = [], []
     for name in args.experiments:
         runs = [results[name, seed] for seed in range(args.seeds)]

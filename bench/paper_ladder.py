@@ -22,11 +22,17 @@ from __future__ import annotations
 
 import argparse
 import os
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from bench.common import markdown_table, run_experiment, write_section
+from bench.common import (
+    RunStore,
+    add_fresh_option,
+    markdown_table,
+    run_experiment,
+    run_key,
+    write_section,
+)
 
 PAPER_TEST, PAPER_TRAINING = 0.75, 0.49
 REWARD = (
@@ -60,15 +66,22 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2, help="runs at a time (each uses a core)")
     parser.add_argument("--readings", nargs="*", default=[], help="+env.options.K=V overrides")
     parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
+    add_fresh_option(parser, "paper_ladder")
     args = parser.parse_args()
     from rlpipe.analysis.seeds import iqm_interval
 
     ladder = rungs(tuple(args.readings))
     load_before = os.getloadavg()[0]
     jobs = [(k, seed) for k in range(len(ladder)) for seed in range(args.seeds)]
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = {(k, s): pool.submit(run, ladder[k][1], s, ladder[k][2]) for k, s in jobs}
-        results = {job: f.result() for job, f in futures.items()}
+    store = RunStore("paper_ladder", fresh=args.fresh)
+
+    def key(k: int, seed: int) -> str:  # a rung by what it runs, so --readings keep apart
+        return run_key(ladder[k][1], seed, ladder[k][2])
+
+    stored = store.run_many(
+        {key(k, s): (run, ladder[k][1], s, ladder[k][2]) for k, s in jobs}, workers=args.jobs
+    )
+    results = {(k, s): stored[key(k, s)] for k, s in jobs}
     rows = []
     for k, (name, _, _) in enumerate(ladder):
         runs = [results[k, seed] for seed in range(args.seeds)]

@@ -39,11 +39,14 @@ import time
 from pathlib import Path
 
 from bench.common import (
+    RunStore,
+    add_fresh_option,
     add_override_option,
     describe_overrides,
     markdown_table,
     parse_overrides,
     run_experiment,
+    run_key,
     write_section,
 )
 
@@ -81,6 +84,7 @@ def parse_args() -> argparse.Namespace:
         action="store_true",
         help="print the section; leave results.md and pg_learning.json as they are",
     )
+    add_fresh_option(parser, "pg_learning")
     args = parser.parse_args()
     if args.seeds < 1:
         parser.error("--seeds: at least 1")
@@ -209,11 +213,14 @@ def main() -> None:
     names += [name for flag, name in OPTIONAL.items() if getattr(args, flag) and name not in names]
     extra = parse_overrides(args.override, list(GOALS))
     start, runs = time.perf_counter(), {name: [] for name in names}
-    for seed in range(args.seeds):
-        for name in names:
-            runs[name].append(timed(name, seed, extra[name]))
-            wall = runs[name][-1]["bench/wall_s"]
-            print(f"[pg_learning] {name} seed {seed}: {wall:.0f} s", flush=True)
+    store = RunStore("pg_learning", fresh=args.fresh)
+    jobs = {  # interleaved: seed 0 of each, then seed 1, ...
+        run_key(name, seed, extra[name]): (timed, name, seed, extra[name])
+        for seed in range(args.seeds)
+        for name in names
+    }
+    for (_, name, _, _), record in zip(jobs.values(), store.run_many(jobs).values()):
+        runs[name].append(record)
     budgets = describe_overrides(extra)
     lines = [
         f"Seeds 0 to {args.seeds - 1} of every experiment, interleaved (seed 0 of each, then "

@@ -1,0 +1,127 @@
+"""bench.common.RunStore: a bench's finished runs on disk, reused by a rerun and shared by
+processes working through the same list."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from bench import common
+
+
+def _store(tmp_path, monkeypatch, fresh=False, inputs=common.RUN_INPUTS):
+    monkeypatch.setattr(common, "__file__", str(tmp_path / "common.py"))
+    return common.RunStore("section", fresh=fresh, inputs=inputs)
+
+
+def test_a_finished_run_is_reused_and_fresh_forgets_it(tmp_path, monkeypatch):
+    calls = []
+
+    def run(x):
+        calls.append(x)
+        return {"value": x}
+
+    store = _store(tmp_path, monkeypatch)
+    first = store.run("100-SB3 (RL Zoo)-seed0", run, 3)
+    again = store.run("100-SB3 (RL Zoo)-seed0", run, 4)
+    assert calls == [3] and first == again and first["value"] == 3
+    assert first["cpus"] == sorted(os.sched_getaffinity(0)) and "load/before" in first
+    assert not list(store.folder.glob("*.claim"))  # the claim went with the run
+    store = _store(tmp_path, monkeypatch, fresh=True)
+    assert store.get("100-SB3 (RL Zoo)-seed0") is None
+    assert store.run("100-SB3 (RL Zoo)-seed0", run, 5)["value"] == 5 and calls == [3, 5]
+
+
+def test_a_run_claimed_by_a_live_process_is_skipped_a_dead_ones_claim_is_taken(
+    tmp_path, monkeypatch
+):
+    store = _store(tmp_path, monkeypatch)
+    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        store.path("k", ".claim").write_text(str(live.pid))
+        assert store.run("k", lambda: {"value": 1}) is None  # the other process's
+        assert store.get("k") is None
+    finally:
+        live.kill()
+        live.wait()
+    assert store.run("k", lambda: {"value": 2})["value"] == 2  # its holder is gone
+
+
+def test_a_failed_run_leaves_neither_record_nor_claim(tmp_path, monkeypatch):
+    store = _store(tmp_path, monkeypatch)
+
+    def crash():
+        raise RuntimeError("run failed")
+
+    with pytest.raises(RuntimeError, match="run failed"):
+        store.run("k", crash)
+    assert store.get("k") is None and not list(store.folder.iterdir())
+
+
+def test_a_run_of_other_code_is_redone(tmp_path, monkeypatch):
+    monkeypatch.setattr(common, "ROOT", tmp_path)
+    (tmp_path / "code").mkdir()
+    (tmp_path / "code" / "learner.py").write_text("lr = 1e-3\n")
+    store = _store(tmp_path, monkeypatch, inputs=("code",))
+    assert store.run("k", lambda: {"value": 1})["value"] == 1
+    assert _store(tmp_path, monkeypatch, inputs=("code",)).get("k")["value"] == 1  # same code
+    (tmp_path / "code" / "learner.py").write_text("lr = 5e-4\n")  # uncommitted edits count
+    store = _store(tmp_path, monkeypatch, inputs=("code",))
+    assert store.get("k") is None
+    assert store.run("k", lambda: {"value": 2})["value"] == 2
+
+
+def test_run_many_returns_every_run_and_keeps_the_others_when_one_fails(tmp_path, monkeypatch):
+    store = _store(tmp_path, monkeypatch)
+    jobs = {f"seed{s}": (lambda s: {"seed": s}, s) for s in range(3)}
+    assert {k: r["seed"] for k, r in store.run_many(jobs, workers=2).items()} == {
+        "seed0": 0,
+        "seed1": 1,
+        "seed2": 2,
+    }
+
+    def crash():
+        raise RuntimeError("seed 3 failed")
+
+    jobs = {"seed3": (crash,), "seed4": (lambda: {"seed": 4},)}
+    with pytest.raises(RuntimeError, match="seed 3 failed"):
+        store.run_many(jobs, workers=1)
+    assert store.get("seed4")["seed"] == 4  # run after the failure, kept
+
+
+def test_run_many_ends_with_one_line_while_another_process_holds_a_run(tmp_path, monkeypatch):
+    store = _store(tmp_path, monkeypatch)
+    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        store.path("seed1", ".claim").write_text(str(live.pid))
+        with pytest.raises(SystemExit, match="another process holds them"):
+            store.run_many({"seed0": (dict,), "seed1": (dict,)})
+        assert store.get("seed0") is not None  # its own run is kept
+    finally:
+        live.kill()
+        live.wait()
+
+
+def test_a_bench_rerun_reuses_its_stored_real_runs(tmp_path):
+    """bench.pg_learning on one tiny real walker run, twice: the second trains nothing."""
+    from conftest import REPO
+
+    command = [
+        sys.executable, "-m", "bench.pg_learning", "--seeds", "1",
+        "--experiments", "walker_reinforce", "--no-write",
+        "--override", "walker_reinforce:collector.total_frames=1000",
+    ]  # fmt: skip
+    env = {**os.environ, "RLPIPE_BENCH_RAW": str(tmp_path)}
+    first = subprocess.run(command, cwd=REPO, env=env, capture_output=True, text=True)
+    assert first.returncode == 0, first.stderr[-2000:]
+    (stored,) = (tmp_path / "pg_learning").glob("walker_reinforce-seed0-*.json")
+    assert "[pg_learning] walker_reinforce-seed0-" in first.stdout  # it ran
+    again = subprocess.run(command, cwd=REPO, env=env, capture_output=True, text=True)
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert "[pg_learning] walker_reinforce" not in again.stdout  # reused, not rerun
+    table = [line for line in first.stdout.splitlines() if line.startswith("| walker_reinforce")]
+    assert table and table == [
+        line for line in again.stdout.splitlines() if line.startswith("| walker_reinforce")
+    ]
+    assert stored.exists()
