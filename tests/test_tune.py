@@ -87,6 +87,12 @@ def test_the_presets_spaces_fit_their_experiments():
         space = _space(TuneConfig(), experiment)
         assert {p.key for p in space} >= {"algo.lr", "algo.batch_size"}
         check_space(space, [f"experiment={experiment}"])
+    # the paper's open points (issue 19): its task's readings, never its algorithm or grading
+    space = _space(TuneConfig(), "paper_direct_landing")
+    keys = {p.key for p in space}
+    assert "+env.options.start_y" in keys and "+env.options.truncated_ends" in keys
+    assert not any(k.startswith("algo.") or "_test" in k for k in keys)
+    check_space(space, ["experiment=paper_direct_landing"])
 
 
 def test_the_objective_orders_scores_as_the_protocol_does():
