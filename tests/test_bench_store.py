@@ -120,8 +120,10 @@ def test_a_bench_rerun_reuses_its_stored_real_runs(tmp_path):
     again = subprocess.run(command, cwd=REPO, env=env, capture_output=True, text=True)
     assert again.returncode == 0, again.stderr[-2000:]
     assert "[pg_learning] walker_reinforce" not in again.stdout  # reused, not rerun
-    table = [line for line in first.stdout.splitlines() if line.startswith("| walker_reinforce")]
-    assert table and table == [
-        line for line in again.stdout.splitlines() if line.startswith("| walker_reinforce")
-    ]
+
+    def seed_rows(out: str) -> list[str]:  # the per-seed table: | seed | test return | ...
+        return [line for line in out.splitlines() if line.startswith("| 0 | ")]
+
+    assert len(seed_rows(first.stdout)) == 1
+    assert seed_rows(again.stdout) == seed_rows(first.stdout)  # the same run, reported again
     assert stored.exists()
