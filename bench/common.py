@@ -134,9 +134,8 @@ def code_identity(paths=RUN_INPUTS) -> str:
         files = [top] if top.is_file() else sorted(top.rglob("*"))
         for path in files:
             relative = path.relative_to(ROOT).as_posix()
-            if relative.startswith(NOT_RUN_INPUTS) or not path.is_file():
-                continue
-            if "__pycache__" not in path.parts and path.suffix != ".pyc":
+            skipped = relative.startswith(NOT_RUN_INPUTS) or "__pycache__" in path.parts
+            if path.is_file() and not skipped and path.suffix != ".pyc":
                 digest.update(relative.encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:16]
 
@@ -208,18 +207,22 @@ class RunStore:
             self.path(key, ".claim").unlink(missing_ok=True)
         return record
 
+    def completed(self, records: dict) -> dict:
+        """``records`` ({key: record or None}) with each None read again: another process may
+        have stored it since."""
+        return {key: record or self.get(key) for key, record in records.items()}
+
     def run_many(self, jobs: dict, workers: int = 1) -> dict:
         """``jobs``: {key: (fn, *args)}; runs those not stored, ``workers`` at a time (each a
         thread waiting on its own subprocess), and returns {key: record} once every one is
         stored. A run that fails stops the bench after the others end (theirs are kept); runs
         another process still holds end it with one line saying so."""
         with ThreadPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(self.run, key, fn, *args) for key, (fn, *args) in jobs.items()]
-            for future in futures:
+            futures = {key: pool.submit(self.run, key, *job) for key, job in jobs.items()}
+            for future in futures.values():
                 future.exception()  # wait for all before raising the first failure
-            for future in futures:
-                future.result()
-        records = {key: self.get(key) for key in jobs}
+            records = {key: future.result() for key, future in futures.items()}
+        records = self.completed(records)
         if missing := [key for key, record in records.items() if record is None]:
             sys.exit(
                 f"[{self.folder.name}] {len(missing)} run(s) not stored yet ({missing[0]!r}...): "

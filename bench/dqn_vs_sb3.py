@@ -24,7 +24,14 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.common import RUN_INPUTS, RunStore, markdown_table, run_experiment, write_section
+from bench.common import (
+    RUN_INPUTS,
+    RunStore,
+    add_fresh_option,
+    markdown_table,
+    run_experiment,
+    write_section,
+)
 
 EXPERIMENT = "lunarlander_box2d_dqn"
 GOAL = 200.0
@@ -153,9 +160,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--budgets", type=int, nargs="+", default=[100_000, 300_000])
     parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
-    parser.add_argument(
-        "--fresh", action="store_true", help="forget the runs stored in bench/raw/dqn_vs_sb3"
-    )
+    add_fresh_option(parser, "dqn_vs_sb3")
     parser.add_argument(
         "--report-only",
         action="store_true",
@@ -177,23 +182,24 @@ def main() -> None:
     args = parser.parse_args()
     store = RunStore("dqn_vs_sb3", fresh=args.fresh, inputs=(*RUN_INPUTS, "bench/sb3_protocol.py"))
     seeds = range(args.seeds) if args.order == "up" else range(args.seeds - 1, -1, -1)
+    stored, runs_of = {}, {}  # store key -> record; store key -> (seed, budget, library's index)
     for seed in seeds:  # interleaved: compared runs meet the same load
         for budget in args.budgets:
-            for library in args.libraries:
-                key, run = f"{budget}-{library}-seed{seed}", LIBRARIES[library]
-                if not args.report_only and store.run(key, run, seed, budget) is not None:
-                    print(f"[dqn_vs_sb3] seed {seed}, {budget} frames, {library} done", flush=True)
-    results: dict = {}
-    for seed in range(args.seeds):
-        for budget in args.budgets:
-            for library in LIBRARIES:
+            for library, run in LIBRARIES.items():
                 key = f"{budget}-{library}-seed{seed}"
-                if (record := store.get(key)) is None:
-                    sys.exit(
-                        f"bench.dqn_vs_sb3: run {key!r} is not in {store.folder} (another "
-                        "process may still be running it; report with --report-only after it)"
-                    )
-                results.setdefault((budget, library), []).append(record)
+                mine = not args.report_only and library in args.libraries
+                stored[key] = store.run(key, run, seed, budget) if mine else store.get(key)
+                runs_of[key] = (seed, budget, list(LIBRARIES).index(library))
+    stored = store.completed(stored)
+    results: dict = {}
+    for key in sorted(stored, key=runs_of.get):  # each (budget, library) in seed order
+        if stored[key] is None:
+            sys.exit(
+                f"bench.dqn_vs_sb3: run {key!r} is not in {store.folder} (another process may "
+                "still be running it; report with --report-only after it)"
+            )
+        seed, budget, library = runs_of[key]
+        results.setdefault((budget, list(LIBRARIES)[library]), []).append(stored[key])
     (HERE / "dqn_vs_sb3.json").write_text(
         json.dumps({f"{b} {lib}": runs for (b, lib), runs in results.items()}, indent=1)
     )
