@@ -121,8 +121,15 @@ def run_experiment(
 ROOT = Path(__file__).resolve().parent.parent
 RUN_INPUTS = ("rlpipe", "configs", "envs", "pyproject.toml")
 """What decides a benchmark run's outcome: a stored run counts only while these are unchanged."""
-NOT_RUN_INPUTS = ("configs/tune",)
-"""Under RUN_INPUTS but read by no training run (`rlpipe tune`'s search spaces)."""
+NOT_RUN_INPUTS = (
+    "configs/tune",
+    "rlpipe/analysis/seeds.py",
+    "rlpipe/analysis/groups.py",
+    "rlpipe/analysis/plots.py",
+)
+"""Under RUN_INPUTS but read by no training run: `rlpipe tune`'s search spaces, and the
+statistics and figures that reports draw over finished runs (a test checks that no training
+module imports them)."""
 
 
 def code_identity(paths=RUN_INPUTS) -> str:

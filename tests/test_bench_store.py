@@ -4,6 +4,7 @@ processes working through the same list."""
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -127,3 +128,65 @@ def test_a_bench_rerun_reuses_its_stored_real_runs(tmp_path):
     assert len(seed_rows(first.stdout)) == 1
     assert seed_rows(again.stdout) == seed_rows(first.stdout)  # the same run, reported again
     assert stored.exists()
+
+
+def _imported(path) -> set[str]:
+    """The rlpipe/bench/envs modules a file imports anywhere (functions' bodies included)."""
+    import ast
+
+    tree, found = ast.parse(path.read_text()), set()
+    package = ".".join(path.relative_to(common.ROOT).with_suffix("").parts[:-1])
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parent = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join([*parent, *([base] if base else [])])
+            found.add(base)
+            found.update(f"{base}.{alias.name}" for alias in node.names)
+    return {name for name in found if name.split(".")[0] in {"rlpipe", "bench", "envs"}}
+
+
+def test_what_the_store_ignores_is_imported_by_no_training_module():
+    """NOT_RUN_INPUTS may change without redoing stored runs only if no run reads them: follow
+    every import (at any depth of any function) from every module a training run can load (all
+    of rlpipe but its analysis wing and the command line, the envs, the SB3 shim and the benches'
+    run helper) and find none of them."""
+    root = common.ROOT
+    modules = {
+        ".".join(p.relative_to(root).with_suffix("").parts).removesuffix(".__init__"): p
+        for top in ("rlpipe", "envs", "bench")
+        for p in (root / top).rglob("*.py")
+    }
+    ignored = {
+        ".".join(Path(entry).with_suffix("").parts)
+        for entry in common.NOT_RUN_INPUTS
+        if entry.endswith(".py")
+    }
+    assert ignored and ignored <= set(modules)
+    start = [
+        name
+        for name in modules
+        if name.startswith(("rlpipe.", "envs."))
+        and not name.startswith(("rlpipe.analysis", "rlpipe.cli"))
+    ] + ["bench.sb3_protocol", "bench.common"]
+    seen, todo = set(), list(start)
+    while todo:
+        name = todo.pop()
+        if name in seen or name not in modules:
+            continue
+        seen.add(name)
+        todo.extend(_imported(modules[name]))
+    assert "rlpipe.run.session" in seen and "bench.sb3_protocol" in seen
+    assert not seen & ignored, sorted(seen & ignored)
+    # `rlpipe train`: its command-line function imports none of the analysis wing either
+    import ast
+    import inspect
+
+    from rlpipe import cli
+
+    train = ast.parse(inspect.getsource(cli._train))
+    names = [n.module for n in ast.walk(train) if isinstance(n, ast.ImportFrom)]
+    assert names and not [n for n in names if n.startswith("rlpipe.analysis")]

@@ -264,3 +264,31 @@ def test_across_seed_statistics_are_rliables():
     profiles, intervals = seeds.performance_profile({"a": scores}, thresholds)
     assert profiles["a"].tolist() == [1.0, 0.8, 0.0]
     assert intervals["a"].shape == (2, 3)
+
+
+def test_across_seed_intervals_ignore_and_keep_the_global_generator():
+    """rliable's bootstrap draws from NumPy's global generator: the intervals must not depend on
+    its state (the same runs, the same intervals), and a report must not change it."""
+    from rlpipe.analysis import seeds
+
+    scores, other = [100.0, 200.0, 210.0, 220.0, 900.0], [150.0, 160.0, 170.0, 300.0, 400.0]
+    thresholds = np.array([0.0, 150.0, 250.0, 1000.0])
+    results = []
+    for state in (1, 2, 3):
+        np.random.seed(state)  # noqa: NPY002 - the global generator is what is under test
+        before = np.random.get_state()[1].copy()  # noqa: NPY002
+        results.append(
+            (
+                seeds.iqm_interval(scores),
+                seeds.probability_of_improvement(scores, other),
+                seeds.iqm_intervals(np.array([scores, other]).T),
+                seeds.performance_profile({"a": scores}, thresholds)[1]["a"],
+            )
+        )
+        assert (np.random.get_state()[1] == before).all()  # noqa: NPY002 - restored
+    first = results[0]
+    for later in results[1:]:
+        assert later[0] == first[0] and later[1] == first[1]
+        for mine, theirs in zip(later[2], first[2], strict=True):
+            np.testing.assert_array_equal(mine, theirs)
+        np.testing.assert_array_equal(later[3], first[3])

@@ -3,13 +3,16 @@ statistical precipice"): the interquartile mean with its 95% stratified bootstra
 performance profile (the share of runs scoring above each threshold) and the probability of
 improvement of one group over another. Each run (seed) contributes its final test score.
 
-The bootstraps draw from a fixed seed: the same runs give the same intervals.
+The bootstraps draw from a fixed seed: the same runs give the same intervals, whatever state
+NumPy's global generator is in (rliable's stratified bootstrap draws its indices from the global
+generator whatever ``random_state`` it is given, so each estimate seeds it and restores it after).
 """
 
 from __future__ import annotations
 
+import contextlib
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 from rliable import library as rly
@@ -20,9 +23,21 @@ RESAMPLES = 2000
 BOOTSTRAP_SEED = 0
 
 
+@contextlib.contextmanager
+def _fixed_global_generator() -> Iterator[None]:
+    """NumPy's global generator seeded with BOOTSTRAP_SEED inside, as it was outside."""
+    saved = np.random.get_state()  # noqa: NPY002 - rliable draws from the global generator
+    try:
+        with warnings.catch_warnings():  # arch, under rliable, announces a change of its RNG API
+            warnings.simplefilter("ignore", FutureWarning)
+            np.random.seed(BOOTSTRAP_SEED)  # noqa: NPY002
+            yield
+    finally:
+        np.random.set_state(saved)  # noqa: NPY002
+
+
 def _estimates(table: dict, func) -> tuple[dict, dict]:
-    with warnings.catch_warnings():  # arch, under rliable, announces a change of its RNG API
-        warnings.simplefilter("ignore", FutureWarning)
+    with _fixed_global_generator():
         return rly.get_interval_estimates(
             table,
             func,
@@ -68,11 +83,5 @@ def performance_profile(
     """Per group: the share of its runs scoring above each threshold, and its 95% interval
     ([2, thresholds])."""
     table = {name: np.asarray(v, float).reshape(-1, 1) for name, v in groups.items()}
-    saved = np.random.get_state()  # noqa: NPY002 - rliable draws from the global generator here
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", FutureWarning)
-            np.random.seed(BOOTSTRAP_SEED)  # noqa: NPY002
-            return rly.create_performance_profile(table, thresholds, reps=RESAMPLES)
-    finally:
-        np.random.set_state(saved)  # noqa: NPY002
+    with _fixed_global_generator():
+        return rly.create_performance_profile(table, thresholds, reps=RESAMPLES)
