@@ -221,7 +221,9 @@ def main() -> None:
             "Final test return: the delivered policy (confirmed, else best by validation, else "
             "newest) on the same 1000 test episodes for both libraries, with its bootstrap 95% "
             "interval; across seeds the IQM with rliable's stratified bootstrap interval. "
-            "Training seconds leave out evaluation for both.",
+            "Training seconds leave out evaluation for both. The runs: "
+            f"bench/raw/dqn_vs_sb3, code {store.code} (bench.common.code_identity; a rerun "
+            "of other code redoes them).",
             table,
             "\n".join(lines),
             "Goals (issue 18):\n\n" + "\n".join(goals(figures, args.budgets)),
