@@ -7,6 +7,8 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 comma  := ,
 EXTRAS ?= dev
+# pytest-xdist workers for `make test` (auto: one per core); each test file stays on one worker
+TEST_JOBS ?= auto
 STAMP  := $(VENV)/.installed-$(subst $(comma),-,$(EXTRAS))
 export MUJOCO_GL ?= osmesa
 
@@ -28,7 +30,7 @@ train: system $(STAMP)
 test: system $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/python -m pytest -q --durations=15
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadfile --durations=15
 
 bench: system  # SB3 for the comparison, Ray for the scaling figures
 	$(MAKE) EXTRAS=dev,bench,distributed $(VENV)/.installed-dev-bench-distributed

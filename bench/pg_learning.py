@@ -22,10 +22,10 @@ The seeds run interleaved (seed 0 of every experiment, then seed 1, ...) so that
 load falls on all alike; the 1-minute load average before / after each run is in the table.
 
     .venv/bin/python -m bench.pg_learning [--seeds 5] [--experiments NAME ...] [--with-a2c]
-        [--with-continuous] [--override NAME:KEY=VALUE ...] [--no-write]
+        [--with-continuous] [--override NAME:KEY=VALUE ...] [--section NAME] [--no-write]
 
-Writes its section (policy_gradients) of bench/results.md and the runs' summaries to
-bench/pg_learning.json.
+Writes its section (policy_gradients, or ``--section``'s) of bench/results.md and the runs'
+summaries to bench/pg_learning.json (or NAME.json).
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import shlex
 import sys
 import time
@@ -84,8 +85,17 @@ def parse_args() -> argparse.Namespace:
         action="store_true",
         help="print the section; leave results.md and pg_learning.json as they are",
     )
+    parser.add_argument(
+        "--section",
+        default="policy_gradients",
+        metavar="NAME",
+        help="the results.md section to write (default policy_gradients; another name keeps "
+        "that one, e.g. a study of one preset's variants) and NAME.json beside it",
+    )
     add_fresh_option(parser, "pg_learning")
     args = parser.parse_args()
+    if not re.fullmatch(r"[a-z][a-z0-9_]*", args.section):
+        parser.error(f"--section {args.section!r}: lower-case letters, digits and _")
     if args.seeds < 1:
         parser.error("--seeds: at least 1")
     return args
@@ -248,9 +258,10 @@ def main() -> None:
             name: [{k: v for k, v in s.items() if k != "rows"} for s in summaries]
             for name, summaries in runs.items()
         }
-        Path(__file__).with_name("pg_learning.json").write_text(json.dumps(kept, indent=1))
+        raw = "pg_learning" if args.section == "policy_gradients" else args.section
+        Path(__file__).with_name(f"{raw}.json").write_text(json.dumps(kept, indent=1))
         command = shlex.join([".venv/bin/python", "-m", "bench.pg_learning", *sys.argv[1:]])
-        write_section("policy_gradients", body, command=command)
+        write_section(args.section, body, command=command)
 
 
 if __name__ == "__main__":
