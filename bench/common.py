@@ -214,10 +214,17 @@ class RunStore:
             self.path(key, ".claim").unlink(missing_ok=True)
         return record
 
-    def completed(self, records: dict) -> dict:
-        """``records`` ({key: record or None}) with each None read again: another process may
-        have stored it since."""
-        return {key: record or self.get(key) for key, record in records.items()}
+    def require(self, records: dict) -> dict:
+        """``records`` ({key: record or None}) with each None read again (another process may
+        have stored it since); ends the bench with one line if some are still not stored."""
+        records = {key: record or self.get(key) for key, record in records.items()}
+        if missing := [key for key, record in records.items() if record is None]:
+            sys.exit(
+                f"[{self.folder.name}] {len(missing)} run(s) not stored yet ({missing[0]!r}...): "
+                "another process holds them, or they were not run for this code; rerun this "
+                "command (after that process ends: stored runs are reused)"
+            )
+        return records
 
     def run_many(self, jobs: dict, workers: int = 1) -> dict:
         """``jobs``: {key: (fn, *args)}; runs those not stored, ``workers`` at a time (each a
@@ -229,14 +236,7 @@ class RunStore:
             for future in futures.values():
                 future.exception()  # wait for all before raising the first failure
             records = {key: future.result() for key, future in futures.items()}
-        records = self.completed(records)
-        if missing := [key for key, record in records.items() if record is None]:
-            sys.exit(
-                f"[{self.folder.name}] {len(missing)} run(s) not stored yet ({missing[0]!r}...): "
-                "another process holds them; rerun this command after it ends (stored runs are "
-                "reused)"
-            )
-        return records
+        return self.require(records)
 
 
 def add_fresh_option(parser, section: str) -> None:

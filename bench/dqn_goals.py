@@ -20,7 +20,14 @@ import os
 import statistics
 import time
 
-from bench.common import RunStore, add_fresh_option, markdown_table, run_experiment, write_section
+from bench.common import (
+    RunStore,
+    add_fresh_option,
+    markdown_table,
+    run_experiment,
+    run_key,
+    write_section,
+)
 
 RUNS = {
     "lander_dqn": {"success": 0.97, "return": 250.0, "minutes": 4.0},
@@ -101,8 +108,8 @@ def main() -> None:
     load_before = os.getloadavg()[0]
     jobs = [(name, seed) for name in args.experiments for seed in range(args.seeds)]
     store = RunStore("dqn_goals", fresh=args.fresh)
-    stored = store.run_many({f"{n}-seed{s}": (timed, n, s) for n, s in jobs}, workers=args.jobs)
-    summaries = {(n, s): stored[f"{n}-seed{s}"] for n, s in jobs}
+    stored = store.run_many({run_key(n, s): (timed, n, s) for n, s in jobs}, workers=args.jobs)
+    summaries = {(n, s): stored[run_key(n, s)] for n, s in jobs}
     lines = [
         f"Seeds 0 to {args.seeds - 1}, {args.jobs} run(s) at a time; load average "
         f"{load_before:.2f} before, {os.getloadavg()[0]:.2f} after (2 cores: one run keeps one "

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -190,14 +189,9 @@ def main() -> None:
                 mine = not args.report_only and library in args.libraries
                 stored[key] = store.run(key, run, seed, budget) if mine else store.get(key)
                 runs_of[key] = (seed, budget, list(LIBRARIES).index(library))
-    stored = store.completed(stored)
+    stored = store.require(stored)
     results: dict = {}
     for key in sorted(stored, key=runs_of.get):  # each (budget, library) in seed order
-        if stored[key] is None:
-            sys.exit(
-                f"bench.dqn_vs_sb3: run {key!r} is not in {store.folder} (another process may "
-                "still be running it; report with --report-only after it)"
-            )
         seed, budget, library = runs_of[key]
         results.setdefault((budget, list(LIBRARIES)[library]), []).append(stored[key])
     (HERE / "dqn_vs_sb3.json").write_text(

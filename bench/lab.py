@@ -14,7 +14,14 @@ import argparse
 import os
 import statistics
 
-from bench.common import RunStore, add_fresh_option, markdown_table, run_experiment, write_section
+from bench.common import (
+    RunStore,
+    add_fresh_option,
+    markdown_table,
+    run_experiment,
+    run_key,
+    write_section,
+)
 
 LAB_EPISODES = 534
 """Episodes to solve in the course's public lab."""
@@ -36,9 +43,9 @@ def main() -> None:
     store = RunStore("lab", fresh=args.fresh)
     extra = ("eval.video_episodes=0",)
     stored = store.run_many(
-        {f"{n}-seed{s}": (run_experiment, n, s, extra) for n, s in jobs}, workers=args.jobs
+        {run_key(n, s): (run_experiment, n, s, extra) for n, s in jobs}, workers=args.jobs
     )
-    results = {(n, s): stored[f"{n}-seed{s}"] for n, s in jobs}
+    results = {(n, s): stored[run_key(n, s)] for n, s in jobs}
     rows, lines = [], []
     for name in args.experiments:
         runs = [results[name, seed] for seed in range(args.seeds)]
