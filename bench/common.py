@@ -102,20 +102,38 @@ def run_experiment(
             train_command(experiment, seed, folder, extra), check=True, capture_output=True
         )
         summary = json.loads((folder / "summary.json").read_text())
-        with open(folder / "metrics.csv", newline="") as handle:  # the validation rows
-            summary["rows"] = [
-                {
-                    k: float(v)
-                    for k, v in row.items()
-                    if v and k.startswith(("step", "eval/", "time/"))
-                }
-                for row in csv.DictReader(handle)
-                if row.get("eval/mean_return")
-            ]
+        with open(folder / "metrics.csv", newline="") as handle:
+            table = list(csv.DictReader(handle))
+        summary["rows"] = [  # the validation rows
+            {k: float(v) for k, v in row.items() if v and k.startswith(("step", "eval/", "time/"))}
+            for row in table
+            if row.get("eval/mean_return")
+        ]
+        share = training_success_share(table)
+        if share is not None:
+            summary["train/success_share"] = share
         if best_success:
             rates = [r["eval/success_rate"] for r in summary["rows"] if "eval/success_rate" in r]
             summary["best/success_rate"] = max(rates) if rates else float("nan")
         return summary
+
+
+def training_success_share(table: list[dict]) -> float | None:
+    """The share of all training episodes that succeeded, from a run's metrics.csv rows: each
+    row's ``train/success_rate`` is over the episodes that ended since the row before, so the
+    rows are weighted by their episodes (``train/episodes`` counts from the start); None
+    without a success rate."""
+    successes, before = 0.0, 0
+    for row in table:
+        if not row.get("train/episodes"):
+            continue
+        episodes = int(float(row["train/episodes"]))
+        if row.get("train/success_rate"):
+            successes += float(row["train/success_rate"]) * (episodes - before)
+        before = episodes
+    if before == 0 or not any(row.get("train/success_rate") for row in table):
+        return None
+    return successes / before
 
 
 ROOT = Path(__file__).resolve().parent.parent

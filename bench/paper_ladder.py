@@ -86,7 +86,7 @@ def main() -> None:
     for k, (name, _, _) in enumerate(ladder):
         runs = [results[k, seed] for seed in range(args.seeds)]
         tests = [r["eval/success_rate"] for r in runs]
-        trains = [r.get("train/success_rate_mean", float("nan")) for r in runs]
+        trains = [r.get("train/success_share", float("nan")) for r in runs]
         iqm, low, high = iqm_interval(tests)
         per_seed = " / ".join(
             f"{r['eval/success_rate']:.1%} [{r['eval/success_rate_low']:.1%}, "
@@ -104,8 +104,9 @@ def main() -> None:
             f"{load_before:.2f} before and {os.getloadavg()[0]:.2f} after. Searched readings: "
             f"{readings}. Test success: the delivered policy on 1000 test episodes, the paper's "
             f"soft touchdown at the first contact (a bounce is a crash). During training: the "
-            f"mean of the logged training success rates. The paper: {PAPER_TRAINING:.0%} during "
-            f"training, {PAPER_TEST:.0%} in testing.",
+            f"share of all training episodes that succeeded (bench.common."
+            f"training_success_share). The paper: {PAPER_TRAINING:.0%} during training, "
+            f"{PAPER_TEST:.0%} in testing.",
             markdown_table(
                 [
                     "rung",

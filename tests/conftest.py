@@ -80,7 +80,8 @@ def check_weights_reach_workers(overrides: list[str], max_stale_batches: int):
     """Workers act on their own copy of the policy: a change of the learner's weights (and of
     its epsilon) reaches them at a push and not before; ``max_stale_batches``: batches already
     collected or in flight when the push happens (0 for sync collection; async workers run
-    ahead of the learner, up to 2 batches each: one queued, one being collected). Returns the
+    ahead of the learner, up to 2 batches each: one queued, one being collected, in any order
+    across workers). Returns the
     config and the first batch."""
     import torch
     from tensordict.nn import TensorDictSequential
@@ -111,10 +112,13 @@ def check_weights_reach_workers(overrides: list[str], max_stale_batches: int):
         assert all(len(b["action"].unique()) > 1 for b in stale), "a change leaked unpushed"
         weights.after_batch()  # sync_every_batches=1: pushes now
         assert weights.pushes == 1
-        greedy = [bool((next(batches)["action"] == 2).all()) for _ in range(max_stale_batches + 2)]
-        assert True in greedy, "the push never reached the workers"
-        arrived = greedy.index(True)
-        assert arrived <= max_stale_batches and all(greedy[arrived:]), greedy
+        # Batches of several workers interleave: a worker's batch from the old weights may come
+        # in after another worker's first batch from the new ones. What must hold: at most
+        # max_stale_batches old-weight batches after the push, all others from the new ones (a
+        # worker the push missed would keep sending old-weight batches: about half of the 8
+        # batches past the stale ones).
+        greedy = [bool((next(batches)["action"] == 2).all()) for _ in range(max_stale_batches + 8)]
+        assert greedy.count(False) <= max_stale_batches, greedy
     finally:
         collector.shutdown()
     return cfg, first
