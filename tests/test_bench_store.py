@@ -190,3 +190,19 @@ def test_what_the_store_ignores_is_imported_by_no_training_module():
     train = ast.parse(inspect.getsource(cli._train))
     names = [n.module for n in ast.walk(train) if isinstance(n, ast.ImportFrom)]
     assert names and not [n for n in names if n.startswith("rlpipe.analysis")]
+
+
+def test_the_training_success_share_weights_each_log_row_by_its_episodes():
+    # metrics.csv rows as csv.DictReader reads them: cumulative episodes, each row's success
+    # rate over the episodes since the row before; a validation-only row carries neither
+    table = [
+        {"step": "5000", "train/episodes": "10", "train/success_rate": "0.1"},  # 1 of 10
+        {"step": "10000", "train/episodes": "30", "train/success_rate": "0.5"},  # 10 of 20
+        {"step": "10000", "train/episodes": "", "train/success_rate": "", "eval/x": "1"},
+        {"step": "15000", "train/episodes": "40", "train/success_rate": "0.0"},  # 0 of 10
+    ]
+    assert common.training_success_share(table) == pytest.approx(11 / 40)
+    # the plain mean of the rows' rates (0.2) is not the share of episodes
+    assert common.training_success_share(table) != pytest.approx(0.2)
+    no_rate = [{"step": "5000", "train/episodes": "10", "train/success_rate": ""}]
+    assert common.training_success_share(no_rate) is None
