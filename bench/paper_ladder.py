@@ -21,7 +21,8 @@ Rungs (each adds one change to the one before):
 from __future__ import annotations
 
 import argparse
-import os
+import json
+from pathlib import Path
 
 import numpy as np
 
@@ -65,13 +66,12 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--jobs", type=int, default=2, help="runs at a time (each uses a core)")
     parser.add_argument("--readings", nargs="*", default=[], help="+env.options.K=V overrides")
-    parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
+    parser.add_argument(
+        "--no-write", action="store_true", help="leave results.md and paper_ladder.json as they are"
+    )
     add_fresh_option(parser, "paper_ladder")
     args = parser.parse_args()
-    from rlpipe.analysis.seeds import iqm_interval
-
     ladder = rungs(tuple(args.readings))
-    load_before = os.getloadavg()[0]
     jobs = [(k, seed) for k in range(len(ladder)) for seed in range(args.seeds)]
     store = RunStore("paper_ladder", fresh=args.fresh)
 
@@ -82,50 +82,111 @@ def main() -> None:
         {key(k, s): (run, ladder[k][1], s, ladder[k][2]) for k, s in jobs}, workers=args.jobs
     )
     results = {(k, s): stored[key(k, s)] for k, s in jobs}
-    rows = []
-    for k, (name, _, _) in enumerate(ladder):
-        runs = [results[k, seed] for seed in range(args.seeds)]
-        tests = [r["eval/success_rate"] for r in runs]
-        trains = [r.get("train/success_share", float("nan")) for r in runs]
-        iqm, low, high = iqm_interval(tests)
-        per_seed = " / ".join(
-            f"{r['eval/success_rate']:.1%} [{r['eval/success_rate_low']:.1%}, "
-            f"{r['eval/success_rate_high']:.1%}]"
-            for r in runs
-        )
-        rows.append(
-            [k, name, per_seed, f"{iqm:.1%} [{low:.1%}, {high:.1%}]", f"{np.nanmean(trains):.1%}",
-             f"{np.mean([r['eval/mean_return'] for r in runs]):.1f}"]
-        )  # fmt: skip
-    readings = " ".join(args.readings) or "none (rlpipe's default readings)"
-    body = "\n\n".join(
-        [
-            f"Seeds 0 to {args.seeds - 1}, {args.jobs} run(s) at a time, load average "
-            f"{load_before:.2f} before and {os.getloadavg()[0]:.2f} after. Searched readings: "
-            f"{readings}. Test success: the delivered policy on 1000 test episodes, the paper's "
-            f"soft touchdown at the first contact (a bounce is a crash). During training: the "
-            f"share of all training episodes that succeeded (bench.common."
-            f"training_success_share). The paper: {PAPER_TRAINING:.0%} during training, "
-            f"{PAPER_TEST:.0%} in testing.",
-            markdown_table(
-                [
-                    "rung",
-                    "change",
-                    "test success per seed [Wilson 95%]",
-                    "IQM [95%]",
-                    "during training",
-                    "mean test return",
-                ],
-                rows,
-            ),  # fmt: skip
-        ]
-    )
+    body, kept = report(ladder, results, args.seeds, args.readings)
     print(body)
     if not args.no_write:
         command = f".venv/bin/python -m bench.paper_ladder --seeds {args.seeds} --jobs {args.jobs}"
         if args.readings:
             command += " --readings " + " ".join(args.readings)
         write_section("paper_ladder", body, command=command)
+        JSON.write_text(json.dumps({"readings": args.readings, "rungs": kept}, indent=1))
+
+
+def report(ladder, results: dict, seeds: int, readings: list[str]) -> tuple[str, list[dict]]:
+    """The section's text and the per-seed figures of each rung, from the stored runs
+    ``results[rung, seed]``."""
+    from rlpipe.analysis.seeds import iqm_interval
+
+    rows, kept = [], []
+    for k, (name, experiment, overrides) in enumerate(ladder):
+        runs = [results[k, seed] for seed in range(seeds)]
+        tests = [r["eval/success_rate"] for r in runs]
+        trains = [r.get("train/success_share", float("nan")) for r in runs]
+        iqm, low, high = iqm_interval(tests)
+        train_iqm = iqm_interval(trains)
+        per_seed = " / ".join(
+            f"{r['eval/success_rate']:.1%} [{r['eval/success_rate_low']:.1%}, "
+            f"{r['eval/success_rate_high']:.1%}]"
+            for r in runs
+        )
+        minutes = np.median([r["time/total_s"] for r in runs]) / 60
+        rows.append(
+            [k, name, per_seed, f"{iqm:.1%} [{low:.1%}, {high:.1%}]",
+             f"{train_iqm[0]:.1%} [{train_iqm[1]:.1%}, {train_iqm[2]:.1%}]",
+             f"{np.mean([r['eval/mean_return'] for r in runs]):.1f}", f"{minutes:.1f}"]
+        )  # fmt: skip
+        kept.append(
+            {
+                "rung": k,
+                "change": name,
+                "experiment": experiment,
+                "overrides": list(overrides),
+                "test_success": tests,
+                "test_success_interval": [
+                    [r["eval/success_rate_low"], r["eval/success_rate_high"]] for r in runs
+                ],
+                "test_success_iqm": [iqm, low, high],
+                "training_success": trains,
+                "training_success_iqm": list(train_iqm),
+                "test_mean_return": [r["eval/mean_return"] for r in runs],
+                "frames": [r.get("train/frames") for r in runs],
+                "wall_s": [r["time/total_s"] for r in runs],
+            }
+        )
+    records = list(results.values())
+    loads = [
+        x for r in records for x in (r.get("load/before"), r.get("load/after")) if x is not None
+    ]
+    cores = sorted({tuple(r["cpus"]) for r in records if "cpus" in r})
+    searched = " ".join(readings) or "none (rlpipe's default readings)"
+    body = "\n\n".join(
+        [
+            f"Seeds 0 to {seeds - 1} (independent streams), each run on the core(s) "
+            f"{' or '.join(str(list(c)) for c in cores) or 'any'}; load average (1 min) from "
+            f"{min(loads, default=float('nan')):.2f} to {max(loads, default=float('nan')):.2f} "
+            f"around the runs. Searched readings: {searched}. Test success: the delivered policy "
+            f"on 1000 test episodes, the paper's soft touchdown at the first contact (a bounce is "
+            f"a crash), Wilson 95% per seed. During training: the share of all training episodes "
+            f"that succeeded (bench.common.training_success_share). IQM across seeds with "
+            f"rliable's stratified bootstrap 95% interval. Minutes: median wall clock of a whole "
+            f"run (training, validations, the test). The paper: {PAPER_TRAINING:.0%} during "
+            f"training, {PAPER_TEST:.0%} (+-10) in testing.",
+            markdown_table(
+                [
+                    "rung",
+                    "change",
+                    "test success per seed [Wilson 95%]",
+                    "test IQM [95%]",
+                    "during training IQM [95%]",
+                    "mean test return",
+                    "min",
+                ],
+                rows,
+            ),
+            _verdict(kept),
+        ]
+    )
+    return body, kept
+
+
+JSON = Path(__file__).with_name("paper_ladder.json")
+"""The ladder's per-seed figures, for notebook 05."""
+
+
+def _verdict(kept: list[dict]) -> str:
+    """Whether each rung lands in the paper's range (test IQM within 75% +-10 points), as a
+    line per rung."""
+    lines = []
+    for rung in kept:
+        iqm, low, high = rung["test_success_iqm"]
+        inside = abs(iqm - PAPER_TEST) <= 0.10
+        train = rung["training_success_iqm"][0]
+        lines.append(
+            f"- rung {rung['rung']} ({rung['change']}): test IQM {iqm:.1%} [{low:.1%}, "
+            f"{high:.1%}], {'within' if inside else 'outside'} the paper's {PAPER_TEST:.0%} +-10 "
+            f"points; during training {train:.1%} against the paper's about {PAPER_TRAINING:.0%}"
+        )
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
