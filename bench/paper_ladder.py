@@ -9,7 +9,9 @@ Rungs (each adds one change to the one before):
 0. ``paper_direct_landing``: the paper's agent as published ({6,4,6} network, Adadelta, gamma
    0.9, delta rewards, each finished episode trained on once from its stack), rlpipe's default
    readings of what the paper leaves open (docs/paper_readings.md);
-1. + ``--readings``: the readings a search found (bench.paper_readings_search), if given;
+1. + ``--readings``: the readings a search found, if given (``rlpipe tune
+   experiment=paper_direct_landing``: its space, configs/tune/paper_direct_landing.yaml, holds
+   what the paper leaves open and never its algorithm; best.yaml names the readings);
 2. + rlpipe's reward terms: +-100 outcomes, -0.05 per step, shaping towards a soft touchdown;
 3. + gamma 0.99;
 4. + a modern learner: 128x128, Adam, L2, replay, 3-step returns, soft targets: that is
