@@ -15,6 +15,7 @@ BENCHMARKS = [
     "bench.bench_walker_env",
     "bench.heuristic_parity",
     "bench.paper_touchdown",
+    "bench.paper_objective",
     "bench.dqn_vs_sb3",
     "bench.dqn_variants",
     "bench.dqn_goals",
