@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -59,8 +61,20 @@ def rungs(readings: tuple[str, ...]) -> list[tuple[str, str, tuple[str, ...]]]:
     ]
 
 
+DIVERGED = re.compile(r"at frame (\d+): (\S+) is (\S+); allowed: finite values")
+"""rlpipe's line when a run stops on a non-finite loss or gradient (algo.on_nonfinite=stop)."""
+
+
 def run(experiment: str, seed: int, extra: tuple[str, ...]) -> dict:
-    return run_experiment(experiment, seed, ("eval.video_episodes=0", *extra))
+    """The run's summary; a run that stops on a non-finite loss or gradient (it delivers no
+    policy) is a record of that: ``diverged`` (the metric, its value) at ``diverged/frame``."""
+    try:
+        return run_experiment(experiment, seed, ("eval.video_episodes=0", *extra))
+    except subprocess.CalledProcessError as err:
+        found = DIVERGED.search((err.stderr or b"").decode(errors="replace"))
+        if found is None:
+            raise
+        return {"diverged": f"{found[2]} {found[3]}", "diverged/frame": int(found[1])}
 
 
 def main() -> None:
@@ -102,20 +116,20 @@ def report(ladder, results: dict, seeds: int, readings: list[str]) -> tuple[str,
     rows, kept = [], []
     for k, (name, experiment, overrides) in enumerate(ladder):
         runs = [results[k, seed] for seed in range(seeds)]
-        tests = [r["eval/success_rate"] for r in runs]
-        trains = [r.get("train/success_share", float("nan")) for r in runs]
+        trained = [r for r in runs if "diverged" not in r]
+        # a diverged run delivers no policy: it lands none of the test episodes
+        tests = [r.get("eval/success_rate", 0.0) for r in runs]
+        trains = [r.get("train/success_share", float("nan")) for r in trained]
         iqm, low, high = iqm_interval(tests)
-        train_iqm = iqm_interval(trains)
-        per_seed = " / ".join(
-            f"{r['eval/success_rate']:.1%} [{r['eval/success_rate_low']:.1%}, "
-            f"{r['eval/success_rate_high']:.1%}]"
-            for r in runs
-        )
-        minutes = np.median([r["time/total_s"] for r in runs]) / 60
+        train_iqm = iqm_interval(trains) if trains else (float("nan"),) * 3
+        per_seed = " / ".join(_seed_cell(r) for r in runs)
+        minutes = np.median([r["time/total_s"] for r in trained]) / 60 if trained else np.nan
+        returns = [r["eval/mean_return"] for r in trained]
         rows.append(
             [k, name, per_seed, f"{iqm:.1%} [{low:.1%}, {high:.1%}]",
-             f"{train_iqm[0]:.1%} [{train_iqm[1]:.1%}, {train_iqm[2]:.1%}]",
-             f"{np.mean([r['eval/mean_return'] for r in runs]):.1f}", f"{minutes:.1f}"]
+             f"{train_iqm[0]:.1%} [{train_iqm[1]:.1%}, {train_iqm[2]:.1%}]"
+             + (f" ({len(trained)} trained)" if len(trained) < len(runs) else ""),
+             f"{np.mean(returns):.1f}" if returns else "-", f"{minutes:.1f}"]
         )  # fmt: skip
         kept.append(
             {
@@ -125,14 +139,16 @@ def report(ladder, results: dict, seeds: int, readings: list[str]) -> tuple[str,
                 "overrides": list(overrides),
                 "test_success": tests,
                 "test_success_interval": [
-                    [r["eval/success_rate_low"], r["eval/success_rate_high"]] for r in runs
+                    [r.get("eval/success_rate_low", 0.0), r.get("eval/success_rate_high", 0.0)]
+                    for r in runs
                 ],
+                "diverged_at": [r.get("diverged/frame") for r in runs],
                 "test_success_iqm": [iqm, low, high],
                 "training_success": trains,
                 "training_success_iqm": list(train_iqm),
-                "test_mean_return": [r["eval/mean_return"] for r in runs],
-                "frames": [r.get("train/frames") for r in runs],
-                "wall_s": [r["time/total_s"] for r in runs],
+                "test_mean_return": [r.get("eval/mean_return") for r in runs],
+                "frames": [r.get("train/frames", r.get("diverged/frame")) for r in runs],
+                "wall_s": [r.get("time/total_s") for r in runs],
             }
         )
     records = list(results.values())
@@ -148,7 +164,9 @@ def report(ladder, results: dict, seeds: int, readings: list[str]) -> tuple[str,
             f"{min(loads, default=float('nan')):.2f} to {max(loads, default=float('nan')):.2f} "
             f"around the runs. Searched readings: {searched}. Test success: the delivered policy "
             f"on 1000 test episodes, the paper's soft touchdown at the first contact (a bounce is "
-            f"a crash), Wilson 95% per seed. During training: the share of all training episodes "
+            f"a crash), Wilson 95% per seed; a run that stopped on a non-finite gradient "
+            f"(rlpipe's default, algo.on_nonfinite=stop) delivered no policy and counts as "
+            f"landing none. During training: the share of all training episodes "
             f"that succeeded (bench.common.training_success_share). IQM across seeds with "
             f"rliable's stratified bootstrap 95% interval. Minutes: median wall clock of a whole "
             f"run (training, validations, the test). The paper: {PAPER_TRAINING:.0%} during "
@@ -169,6 +187,15 @@ def report(ladder, results: dict, seeds: int, readings: list[str]) -> tuple[str,
         ]
     )
     return body, kept
+
+
+def _seed_cell(record: dict) -> str:
+    if "diverged" in record:
+        return f"diverged ({record['diverged']} at frame {record['diverged/frame']:,}; no policy)"
+    return (
+        f"{record['eval/success_rate']:.1%} [{record['eval/success_rate_low']:.1%}, "
+        f"{record['eval/success_rate_high']:.1%}]"
+    )
 
 
 JSON = Path(__file__).with_name("paper_ladder.json")

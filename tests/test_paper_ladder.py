@@ -28,6 +28,8 @@ def test_the_ladder_reports_tiny_real_runs_of_its_rungs():
     assert [name for name, _, _ in ladder][:2] == ["the paper's agent", "+ the searched readings"]
     assert all("+env.options.start_y=[150,250]" in extra for _, _, extra in ladder[1:])
     picked = [ladder[3], ladder[4]]  # the paper's learner, reward terms, gamma; the tuned preset
+    # and a run that stops on a non-finite loss (Adadelta's step blown up): it delivers nothing
+    picked.append(("a learner that diverges", "paper_direct_landing", ("algo.lr=1e30",)))
     results = {
         (k, 0): paper_ladder.run(experiment, 0, (*extra, *TINY))
         for k, (_, experiment, extra) in enumerate(picked)
@@ -35,9 +37,15 @@ def test_the_ladder_reports_tiny_real_runs_of_its_rungs():
     body, kept = paper_ladder.report(picked, results, 1, ["+env.options.start_y=[150,250]"])
     assert body.count("\n| ") == 1 + len(picked)  # the header and a row per rung
     assert "start_y=[150,250]" in body and body.count("- rung ") == len(picked)
-    for rung, (_, record) in zip(kept, sorted(results.items())):
+    for rung, (_, record) in zip(kept[:2], sorted(results.items())):
         assert rung["test_success"] == [record["eval/success_rate"]]
         assert rung["frames"] == [512] and rung["wall_s"][0] > 0
         share = rung["training_success"][0]
         assert 0.0 <= share <= 1.0 and np.isfinite(share)  # a real run logs training successes
+    diverged = results[2, 0]
+    assert set(diverged) == {"diverged", "diverged/frame"} and diverged["diverged/frame"] <= 512
+    assert kept[2]["test_success"] == [0.0] and kept[2]["diverged_at"] == [
+        diverged["diverged/frame"]
+    ]
+    assert f"diverged ({diverged['diverged']} at frame" in body
     json.dumps(kept)  # what main() writes for notebook 05
