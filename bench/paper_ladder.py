@@ -14,7 +14,9 @@ Rungs (each adds one change to the one before):
    what the paper leaves open and never its algorithm; best.yaml names the readings);
 2. + rlpipe's reward terms: +-100 outcomes, -0.05 per step, shaping towards a soft touchdown;
 3. + gamma 0.99;
-4. + a modern learner: 128x128, Adam, L2, replay, 3-step returns, soft targets: that is
+4. + the gradient's norm clipped at 10 (the tuned preset's, rlpipe's DQN default), still the
+   paper's network, Adadelta and episode stacks;
+5. + a modern learner: 128x128, Adam, L2, replay, 3-step returns, soft targets: that is
    ``paper_direct_landing_tuned``.
 
     .venv/bin/python -m bench.paper_ladder [--seeds 5] [--jobs 2] [--readings K=V ...]
@@ -47,6 +49,11 @@ REWARD = (
 )
 
 
+CLIPPED = ("algo.gamma=0.99", "algo.max_grad_norm=10.0")
+"""Gamma 0.99 and the tuned preset's gradient clipping (rlpipe's DQN default), on the paper's
+network and Adadelta: at gamma 0.99 the unclipped Adadelta step diverges."""
+
+
 def rungs(readings: tuple[str, ...]) -> list[tuple[str, str, tuple[str, ...]]]:
     """(name, experiment, overrides) of each rung."""
     faithful = [("the paper's agent", "paper_direct_landing", ())]
@@ -57,6 +64,7 @@ def rungs(readings: tuple[str, ...]) -> list[tuple[str, str, tuple[str, ...]]]:
         *faithful,
         ("+ rlpipe's reward terms", "paper_direct_landing", (*base, *REWARD)),
         ("+ gamma 0.99", "paper_direct_landing", (*base, *REWARD, "algo.gamma=0.99")),
+        ("+ gradient norm clipped at 10", "paper_direct_landing", (*base, *REWARD, *CLIPPED)),
         ("+ a modern learner (the tuned preset)", "paper_direct_landing_tuned", base),
     ]
 

@@ -27,7 +27,7 @@ def test_the_ladder_reports_tiny_real_runs_of_its_rungs():
     ladder = paper_ladder.rungs(("+env.options.start_y=[150,250]",))
     assert [name for name, _, _ in ladder][:2] == ["the paper's agent", "+ the searched readings"]
     assert all("+env.options.start_y=[150,250]" in extra for _, _, extra in ladder[1:])
-    picked = [ladder[3], ladder[4]]  # the paper's learner, reward terms, gamma; the tuned preset
+    picked = [ladder[4], ladder[5]]  # the paper's learner with every change but its own; tuned
     # and a run that stops on a non-finite loss (Adadelta's step blown up): it delivers nothing
     picked.append(("a learner that diverges", "paper_direct_landing", ("algo.lr=1e30",)))
     results = {
