@@ -216,11 +216,15 @@ def _verdict(kept: list[dict]) -> str:
     lines = []
     for rung in kept:
         iqm, low, high = rung["test_success_iqm"]
-        inside = abs(iqm - PAPER_TEST) <= 0.10
+        where = (
+            "within"
+            if abs(iqm - PAPER_TEST) <= 0.10
+            else ("above" if iqm > PAPER_TEST else "below")
+        )
         train = rung["training_success_iqm"][0]
         lines.append(
             f"- rung {rung['rung']} ({rung['change']}): test IQM {iqm:.1%} [{low:.1%}, "
-            f"{high:.1%}], {'within' if inside else 'outside'} the paper's {PAPER_TEST:.0%} +-10 "
+            f"{high:.1%}], {where} the paper's {PAPER_TEST:.0%} +-10 "
             f"points; during training {train:.1%} against the paper's about {PAPER_TRAINING:.0%}"
         )
     return "\n".join(lines)
