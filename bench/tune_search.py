@@ -11,7 +11,7 @@ choice holds on fresh episodes. The 1-minute load average is sampled every 30 s 
 search (the machine may be shared: above 2 on 2 cores, other processes took CPU).
 
     .venv/bin/python -m bench.tune_search [--experiment lander_dqn] [--trials 10]
-        [--frames 80000] [--jobs 1] [--seed 0] [--folder runs/bench-tune]
+        [--frames 80000] [--jobs 1] [--seed 0] [--folder runs/bench-tune] [--section tune]
 """
 
 from __future__ import annotations
@@ -87,6 +87,11 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=1, help="trials at once (tune.jobs)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--folder", default="runs/bench-tune", help="replaced if it exists")
+    parser.add_argument(
+        "--section",
+        default="tune",
+        help="the results.md section to write (another search keeps the default's section)",
+    )
     args = parser.parse_args()
     from rlpipe.scale.tune_trials import objective
 
@@ -158,7 +163,7 @@ def main() -> None:
         ]
     )
     command = "python -m bench.tune_search " + " ".join(sys.argv[1:])
-    write_section("tune", body, command.strip())
+    write_section(args.section, body, command.strip())
     print(body)
     print(f"written to {RESULTS}")
 
