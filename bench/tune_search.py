@@ -88,6 +88,14 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--folder", default="runs/bench-tune", help="replaced if it exists")
     parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an override for every trial and the preset's own run (e.g. "
+        "eval.goal_success_rate=0.75, so that the objective is the success rate)",
+    )
+    parser.add_argument(
         "--section",
         default="tune",
         help="the results.md section to write (another search keeps the default's section)",
@@ -97,7 +105,7 @@ def main() -> None:
 
     root = Path(args.folder).resolve()
     shutil.rmtree(root, ignore_errors=True)
-    fixed = [f"experiment={args.experiment}", f"seed={args.seed}", *budget(args.frames)]
+    fixed = [f"experiment={args.experiment}", f"seed={args.seed}", *budget(args.frames), *args.set]
     samples, stop = [os.getloadavg()[0]], threading.Event()
     sampler = threading.Thread(target=_sample_load, args=(samples, stop), daemon=True)
     sampler.start()
@@ -137,7 +145,9 @@ def main() -> None:
             f"tune.jobs={args.jobs}` over configs/tune/{args.experiment}.yaml, each trial "
             f"{args.frames} frames (validation every 10k frames on 50 episodes, median pruner "
             "after 3 trials and 20k frames, TPE after 4 random trials), seed "
-            f"{args.seed}: {len(states)} trials ("
+            f"{args.seed}"
+            + (f", with {' '.join(f'`{o}`' for o in args.set)}" if args.set else "")
+            + f": {len(states)} trials ("
             + ", ".join(f"{n} {s}" for s, n in counts.items())
             + f") in **{tune_s / 60:.1f} min** of wall clock; the preset's own parameters "
             f"under the same budget: {own_s / 60:.1f} min. Load average (1 min) during the "
