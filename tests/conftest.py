@@ -81,8 +81,7 @@ def check_weights_reach_workers(overrides: list[str], max_stale_batches: int):
     its epsilon) reaches them at a push and not before; ``max_stale_batches``: batches already
     collected or in flight when the push happens (0 for sync collection; async workers run
     ahead of the learner, up to 2 batches each: one queued, one being collected, in any order
-    across workers). Returns the
-    config and the first batch."""
+    across workers). Returns the config and the first batch."""
     import torch
     from tensordict.nn import TensorDictSequential
 
