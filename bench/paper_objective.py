@@ -29,6 +29,7 @@ import os
 import numpy as np
 
 from bench.common import markdown_table, write_section
+from bench.heuristic_parity import bootstrap_mean
 from rlpipe.envs.lander.core import LanderBatch
 from rlpipe.envs.lander.heuristic import (
     _paper_action,
@@ -108,11 +109,9 @@ def rollout(policy, episodes: int, readings: dict) -> dict[str, np.ndarray]:
     return {"returns": returns, "success": success, "steps": steps}
 
 
-def interval(values: np.ndarray, seed: int = 0) -> tuple[float, float, float]:
-    """Mean and percentile bootstrap 95% interval (10000 resamples)."""
-    rng = np.random.default_rng(seed)
-    means = values[rng.integers(0, values.size, (10_000, values.size))].mean(1)
-    return float(values.mean()), *np.percentile(means, [2.5, 97.5]).tolist()
+def interval(values: np.ndarray) -> tuple[float, float, float]:
+    """Mean and its percentile bootstrap 95% interval (heuristic_parity's, seed 0)."""
+    return float(values.mean()), *bootstrap_mean(values, np.random.default_rng(0))
 
 
 def summary(firsts: list[tuple[str, float, str]]) -> str:
