@@ -34,8 +34,15 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2, help="runs at a time (each uses a core)")
     parser.add_argument("--experiments", nargs="*", choices=EXPERIMENTS, default=list(EXPERIMENTS))
     parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
+    parser.add_argument(
+        "--section",
+        help="results.md section to write (default: lab for both experiments, lab_NAME for one)",
+    )
     add_fresh_option(parser, "lab")
     args = parser.parse_args()
+    section = args.section or (
+        "lab" if set(args.experiments) == set(EXPERIMENTS) else "lab_" + "_".join(args.experiments)
+    )
     from rlpipe.analysis.seeds import iqm_interval
 
     load_before = os.getloadavg()[0]
@@ -60,6 +67,9 @@ def main() -> None:
                     "yes" if "goal/frames" in s else "no",
                     f"{s['eval/mean_return']:.1f} [{s['eval/mean_return_low']:.1f}, "
                     f"{s['eval/mean_return_high']:.1f}]",
+                    f"{100 * s['eval/success_rate']:.1f}%" if "eval/success_rate" in s else "-",
+                    f"{s['eval/mean_length']:.0f}",
+                    f"{int(s['train/episodes']):,}",
                     f"{int(s['train/frames']):,}",
                 ]
             )
@@ -79,7 +89,8 @@ def main() -> None:
             f"{load_before:.2f} before and {os.getloadavg()[0]:.2f} after. Solved at: the "
             "training episode after which the last 100 averaged >= 200 (the lab's criterion). "
             "Confirmed: the policy then met 200 on 1000 held-out episodes. Test: the delivered "
-            "policy on 1000 test episodes, with its bootstrap 95% interval.",
+            "policy on 1000 test episodes, with its bootstrap 95% interval, the share of them "
+            "that landed (the env's success flag) and their mean length in steps.",
             markdown_table(
                 [
                     "experiment",
@@ -88,6 +99,9 @@ def main() -> None:
                     "at frame",
                     "confirmed",
                     "test mean return [95%]",
+                    "test landed",
+                    "test mean length",
+                    "training episodes",
                     "frames",
                 ],
                 rows,
@@ -97,7 +111,9 @@ def main() -> None:
     )
     print(body)
     if not args.no_write:
-        write_section("lab", body, command=f".venv/bin/python -m bench.lab --seeds {args.seeds}")
+        names = "" if section == "lab" else " --experiments " + " ".join(args.experiments)
+        command = f".venv/bin/python -m bench.lab --seeds {args.seeds}{names}"
+        write_section(section, body, command=command)
 
 
 if __name__ == "__main__":
