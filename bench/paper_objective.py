@@ -63,11 +63,16 @@ READINGS: list[tuple[str, dict]] = [
     ("fuel_capacity=20", {"fuel_capacity": 20.0}),
     ("start_y=[75, 150], log_floor=10", {"start_y": (75.0, 150.0), "log_floor": 10.0}),
     ("start_y=[75, 150], fuel_capacity=5", {"start_y": (75.0, 150.0), "fuel_capacity": 5.0}),
+    ("speed_unit=px/frame", {"speed_unit": "px/frame"}),
+    ("speed_unit=px/tick", {"speed_unit": "px/tick"}),
+    ("start_y=[75, 150], speed_unit=px/frame",
+     {"start_y": (75.0, 150.0), "speed_unit": "px/frame"}),
+    ("start_y=[75, 150], speed_unit=px/tick", {"start_y": (75.0, 150.0), "speed_unit": "px/tick"}),
     ("(not the paper's) + rlpipe's reward terms", RLPIPE_REWARD),
     ("(not the paper's) + rlpipe's reward terms, start_y=[75, 150]",
      {**RLPIPE_REWARD, "start_y": (75.0, 150.0)}),
 ]  # fmt: skip
-"""Each reading of the search space's axes away from the default, two pairs, and (last, marked)
+"""Each reading of the search space's axes away from the default, four pairs, and (last, marked)
 the ladder's reward change. Left out: truncated_ends (it decides what the learner bootstraps
 from, not the rewards an episode pays)."""
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import scripted_landing, step_until_touchdown
+from conftest import impact_speed_px, scripted_landing, step_until_touchdown
 from rlpipe.envs import LanderEnv
 from rlpipe.envs.lander.core import LanderBatch
 from rlpipe.envs.lander.heuristic import heuristic_action
@@ -32,6 +32,7 @@ PAPER_TASKS = ("direct_landing", "stable_control")
         ("truncated_ends", "time"),
         ("log_floor", 0.0),
         ("distance", "ground"),
+        ("speed_unit", "px/min"),
     ],
 )
 def test_bad_readings_raise_one_clear_line(name, value):
@@ -102,6 +103,39 @@ def test_distance_and_log_floor_change_the_distance_term():
     assert terms["feet"] == pytest.approx(0.0, abs=1e-6)
     assert terms["hull"] == pytest.approx(-0.5 * math.log(16.0), abs=0.1)
     assert terms["feet, floor 5"] == pytest.approx(-0.5 * math.log(5.0), abs=1e-6)
+
+
+def test_speed_unit_changes_the_speed_term_not_the_success_test():
+    """A touchdown at about 42 px/s (a fall from 2 px at 40 px/s): in px per 20 fps frame the
+    speed term is log(20) above the px/s one (2.1 px/frame), in px per 60 fps tick it is under
+    the floor (0.7 px/tick: term 0); the crash stays a crash in every unit."""
+    terms = {}
+    for unit in ("px/s", "px/frame", "px/tick"):
+        batch = scripted_landing(feet_px=2.0, vy_px=-40.0, speed_unit=unit)
+        result = step_until_touchdown(batch)
+        assert not result.success[0]
+        terms[unit] = result.components[0, batch.task.component_names.index("vertical_speed")]
+    speed = impact_speed_px(2.0, -40.0)
+    assert terms["px/s"] == pytest.approx(-math.log(speed), abs=0.05)
+    assert terms["px/frame"] - terms["px/s"] == pytest.approx(math.log(20.0), abs=1e-5)
+    assert terms["px/tick"] == pytest.approx(0.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("unit", ["px/frame", "px/tick"])
+def test_speed_unit_acts_in_stable_control(unit):
+    """Stable control's log(1/V_y) in the chosen unit: from the same state (falling at
+    100 px/s), the term differs from the px/s one by log of the frames per second."""
+    per_second = {"px/frame": 20.0, "px/tick": 60.0}[unit]
+    terms = []
+    for options in ({}, {"speed_unit": unit}):
+        batch = LanderBatch(1, "stable_control", seed=0, **options)
+        batch.reset()
+        qvel = batch.physics.qvel.copy()
+        qvel[0, 1] = -100.0 * UNITS_PER_PX
+        batch.physics.set_state(np.array([0]), batch.physics.qpos.copy(), qvel)
+        result = batch.step(np.zeros(1, dtype=np.int64))
+        terms.append(result.components[0, batch.task.component_names.index("vertical_speed")])
+    assert terms[1] - terms[0] == pytest.approx(math.log(per_second), abs=1e-5)
 
 
 @pytest.mark.parametrize("task", PAPER_TASKS)

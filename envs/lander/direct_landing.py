@@ -54,18 +54,18 @@ class DirectLandingTask(PaperTask):
     height above the ground).
 
     ## Rewards
-    The paper's R = 0.5 log(1/dist) + 3 sin(theta) + log(1/|vy|) as components ``distance``
-    (dist: by default the height of the feet above the ground, px; ``distance``), ``heading``
-    and ``vertical_speed`` (px/s); distances and speeds under ``log_floor`` (1 px, 1 px/s) count
-    as it. With ``delta_reward=True`` each component is R_t - R_(t-1) (the paper's "delta of
-    rewards"). The touchdown step's R is the lander's just before its first contact (a crash
-    pays its impact speed, not the slower one after the impact). Two components are rlpipe's
-    options, not the paper's, and 0 by default: ``time``, -time_penalty every step (so that
-    hovering until the time limit cannot put off a failure), and ``outcome``, +outcome_reward on
-    the last step of a successful episode, -outcome_reward on the last step of a failed one.
-    ``shaping`` (rlpipe's, 0 by default) is potential-based shaping with ``landing_shaping``:
-    the change of -landing_shaping * (height / 100 px + speed / 30 px/s + |cos theta| / 0.2)
-    between two flying steps, none on the episode's last step.
+    The paper's R = 0.5 log(1/dist) + 3 sin(theta) + log(1/|vy|) as components ``distance`` (dist:
+    by default the height of the feet above the ground, px; ``distance``), ``heading`` and
+    ``vertical_speed`` (V_y in ``speed_unit``, px/s by default); distances and speeds under
+    ``log_floor`` (1 px, 1 px/s) count as it. With ``delta_reward=True`` each component is R_t -
+    R_(t-1) (the paper's "delta of rewards"). The touchdown step's R is the lander's just before its
+    first contact (a crash pays its impact speed, not the slower one after the impact). Two
+    components are rlpipe's options, not the paper's, and 0 by default: ``time``, -time_penalty
+    every step (so that hovering until the time limit cannot put off a failure), and ``outcome``,
+    +outcome_reward on the last step of a successful episode, -outcome_reward on the last step of a
+    failed one. ``shaping`` (rlpipe's, 0 by default) is potential-based shaping with
+    ``landing_shaping``: the change of -landing_shaping * (height / 100 px + speed / 30 px/s + |cos
+    theta| / 0.2) between two flying steps, none on the episode's last step.
 
     ## Starting State
     x in [100, 400] px, y in [350, 450] px, |vx|, |vy| <= 20 px/s, tilt within 5 deg, not turning
@@ -90,8 +90,8 @@ class DirectLandingTask(PaperTask):
     ``start_x`` ([100, 400] px), ``start_y`` ([350, 450] px), ``start_speed`` (20 px/s),
     ``start_tilt`` (5 deg), ``start_spin`` (0 deg/s), ``heading_test`` ("upright" or
     "as_printed"), ``speed_test`` ("absolute" or "as_printed"), ``truncated_ends``
-    ("time_limit", "none" or "all"), ``log_floor`` (1 px, px/s) and ``distance`` ("feet" or
-    "hull").
+    ("time_limit", "none" or "all"), ``log_floor`` (1 px, px/s), ``distance`` ("feet" or
+    "hull") and ``speed_unit`` ("px/s", "px/frame" or "px/tick").
     """
 
     name = "direct_landing"
@@ -151,7 +151,7 @@ class DirectLandingTask(PaperTask):
             [
                 DISTANCE_WEIGHT * log_inverse(self.height_px(state), floor),
                 HEADING_WEIGHT * sin_h,
-                log_inverse(state.qvel[:, 1] / UNITS_PER_PX, floor),
+                self.speed_term(state),
             ],
             axis=1,
         )

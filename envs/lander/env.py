@@ -81,8 +81,8 @@ class LanderEnv(EnvBase):
     the paper's tasks, ``delta_reward``, rlpipe's ``outcome_reward``, ``time_penalty`` and
     ``landing_shaping``, and the paper's readings (``start_x``, ``start_y``, ``start_speed``,
     ``start_tilt``, ``start_spin``, ``heading_test``, ``speed_test``, ``truncated_ends``,
-    ``log_floor``, ``distance``: docs/paper_readings.md). Bad values raise a one-line
-    ``ValueError``.
+    ``log_floor``, ``distance``, ``speed_unit``: docs/paper_readings.md). Bad values raise a
+    one-line ``ValueError``.
     """
 
     def __init__(

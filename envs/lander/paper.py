@@ -78,6 +78,7 @@ READING_DEFAULTS = {
     "speed_test": "absolute",
     "truncated_ends": "time_limit",
     "log_floor": LOG_FLOOR_PX,
+    "speed_unit": "px/s",
 }
 #: Bounds of the observation entries (for Gymnasium's Box): 1000 px/s, 10^4 px/s^2 (touchdown
 #: jolts), 100 times the turn-rate limit (tumbling after a contact), the unit heading vector, and
@@ -201,6 +202,11 @@ class PaperTask(LanderTask):
     def heading_ok(self, cos_heading: np.ndarray, sin_heading: np.ndarray) -> np.ndarray:
         """The paper's heading test, as the heading_test option reads it."""
         return readings.heading_ok(self.heading_test, HEADING_COS_LIMIT, cos_heading, sin_heading)
+
+    def speed_term(self, state: LanderState) -> np.ndarray:
+        """The reward's log(1/V_y): the vertical speed in ``speed_unit``, floored."""
+        vy = readings.reward_speed(self.speed_unit, state.qvel[:, 1] / UNITS_PER_PX)
+        return log_inverse(vy, self.log_floor)
 
     def speed_ok(self, state: LanderState) -> np.ndarray:
         """The paper's speed test (|vx|, |vy| <= 30 px/s by default, see speed_test)."""

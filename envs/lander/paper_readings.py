@@ -31,6 +31,12 @@ TRUNCATED_ENDS = ("time_limit", "none", "all")
 #: distance: the "dist" of direct landing's 0.5 log(1/dist): the height of the feet's lowest
 #: point above the ground ("feet"), or of the hull's reference point ("hull").
 DISTANCES = ("feet", "hull")
+#: speed_unit: the unit of the V_y inside the reward's log(1/V_y), by its time base in seconds:
+#: px per second ("px/s"), px per frame of the paper's 20 fps sampling ("px/frame", 1/20 s) or
+#: px per tick of the game's 60 fps before the paper changed its sampling ("px/tick", 1/60 s).
+#: With log_floor's 1, a frame's unit leaves descents under 20 px/s free of the speed term and a
+#: tick's under 60 px/s; the success test stays in px/s whatever the unit.
+SPEED_UNITS = {"px/s": 1.0, "px/frame": 1.0 / 20.0, "px/tick": 1.0 / 60.0}
 
 SCENE_RANGE = (0.0, 500.0)  # px: start positions lie in the paper's scene
 MAX_START_SPEED = 100.0  # px/s
@@ -51,7 +57,8 @@ class Readings:
     heading_test: str
     speed_test: str
     truncated_ends: str
-    log_floor: float  # px and px/s: log(1/v) reads max(|v|, log_floor)
+    log_floor: float  # px and speed_unit: log(1/v) reads max(|v|, log_floor)
+    speed_unit: str  # the reward's V_y unit (a SPEED_UNITS key)
 
 
 #: The option names, in Readings' order.
@@ -72,6 +79,7 @@ def check(values: dict[str, Any]) -> Readings:
         log_floor=opt.check_real(
             "log_floor", values["log_floor"], 0.0, MAX_LOG_FLOOR, open_low=True
         ),
+        speed_unit=opt.check_choice("speed_unit", values["speed_unit"], tuple(SPEED_UNITS)),
     )
 
 
@@ -80,6 +88,11 @@ def heading_ok(test: str, limit: float, cos_h: np.ndarray, sin_h: np.ndarray) ->
     if test == "upright":
         return (np.abs(cos_h) <= limit) & (sin_h > 0.0)
     return cos_h <= limit
+
+
+def reward_speed(speed_unit: str, vy_px: np.ndarray) -> np.ndarray:
+    """The V_y of the reward's log(1/V_y) in ``speed_unit``, from the vertical speed in px/s."""
+    return vy_px * SPEED_UNITS[speed_unit]
 
 
 def speed_ok(test: str, limit: float, velocity_px: np.ndarray) -> np.ndarray:
