@@ -217,6 +217,31 @@ def test_a_confirmed_goal_delivers_its_checkpoint(tmp_path):
     assert checkpoint.delivered(folder / "checkpoints") == confirmed
 
 
+def test_the_lab_criterion_alone_calls_for_the_confirmation(tmp_path):
+    """eval.goal_on=train_last_100 (the lecture lab's "solved"): a validation that meets the
+    goal earlier does not confirm it and stop the run; the confirmation follows the training
+    episodes' last-100 average. The same run on goal_on=eval stops at that validation."""
+    summaries = {}
+    for mode in ("eval", "train_last_100"):
+        folder = tmp_path / mode
+        args = [
+            "experiment=mars_rover_dqn",
+            f"run_dir={folder}",
+            *RUN,
+            "collector.total_frames=3000",
+            "eval.every_frames=64",
+            "eval.goal_return=40",
+            f"eval.goal_on={mode}",
+            "eval.stop_at_goal=true",
+        ]
+        assert cli("train", *args) == 0
+        summaries[mode] = json.loads((folder / "summary.json").read_text())
+    validated, lab = summaries["eval"], summaries["train_last_100"]
+    assert "solved/frames" in lab and "goal/frames" in validated and "goal/frames" in lab
+    assert validated["goal/frames"] < lab["solved/frames"]  # a validation met it earlier
+    assert lab["solved/frames"] <= lab["goal/frames"] == lab["train/frames"]  # not at it
+
+
 def test_the_best_checkpoint_is_kept_beside_the_latest(tmp_path):
     folder = tmp_path / "run"
     args = [

@@ -74,7 +74,8 @@ class Protocol:
     def validate(self, policy: Policy, frames: int, extra: dict | None = None) -> bool:
         """A validation evaluation at ``frames`` (logged, with ``extra`` beside it); a better
         score than any before saves the best checkpoint; a first crossing of the goal is
-        confirmed. True once the goal is confirmed."""
+        confirmed (eval.goal_on=eval; with train_last_100 the training returns call for it).
+        True once the goal is confirmed."""
         session = self.session
         with session.evaluating():
             worlds.reseed(self.validation_env, stream(self.cfg.seed, "validation"))
@@ -84,7 +85,8 @@ class Protocol:
         if self.best_score is None or score > self.best_score:
             self.best_score = score
             session.save(frames, self.state(frames), kind="best", score=_score(score, figures))
-        if not self.confirmed and self.meets_goal(figures, "eval"):
+        calls = self.cfg.eval.goal_on == "eval"  # else only the lab's criterion calls for one
+        if calls and not self.confirmed and self.meets_goal(figures, "eval"):
             self.confirm(policy, frames, extra)
         session.validated(frames, self.best_score)
         return self.confirmed
