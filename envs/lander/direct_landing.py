@@ -57,15 +57,15 @@ class DirectLandingTask(PaperTask):
     The paper's R = 0.5 log(1/dist) + 3 sin(theta) + log(1/|vy|) as components ``distance`` (dist:
     by default the height of the feet above the ground, px; ``distance``), ``heading`` and
     ``vertical_speed`` (V_y in ``speed_unit``, px/s by default); distances and speeds under
-    ``log_floor`` (1 px, 1 px/s) count as it. With ``delta_reward=True`` each component is R_t -
-    R_(t-1) (the paper's "delta of rewards"). The touchdown step's R is the lander's just before its
-    first contact (a crash pays its impact speed, not the slower one after the impact). Two
-    components are rlpipe's options, not the paper's, and 0 by default: ``time``, -time_penalty
+    ``log_floor`` (1 px, 1 px/s) count as it. With ``delta_reward=True`` each component is
+    R_t - R_(t-1) (the paper's "delta of rewards"). The touchdown step's R is the lander's just
+    before its first contact (a crash pays its impact speed, not the slower one after the impact).
+    Two components are rlpipe's options, not the paper's, and 0 by default: ``time``, -time_penalty
     every step (so that hovering until the time limit cannot put off a failure), and ``outcome``,
     +outcome_reward on the last step of a successful episode, -outcome_reward on the last step of a
     failed one. ``shaping`` (rlpipe's, 0 by default) is potential-based shaping with
-    ``landing_shaping``: the change of -landing_shaping * (height / 100 px + speed / 30 px/s + |cos
-    theta| / 0.2) between two flying steps, none on the episode's last step.
+    ``landing_shaping``: the change of -landing_shaping * (height / 100 px + speed / 30 px/s +
+    |cos theta| / 0.2) between two flying steps, none on the episode's last step.
 
     ## Starting State
     x in [100, 400] px, y in [350, 450] px, |vx|, |vy| <= 20 px/s, tilt within 5 deg, not turning

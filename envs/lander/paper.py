@@ -205,8 +205,8 @@ class PaperTask(LanderTask):
 
     def speed_term(self, state: LanderState) -> np.ndarray:
         """The reward's log(1/V_y): the vertical speed in ``speed_unit``, floored."""
-        vy = readings.reward_speed(self.speed_unit, state.qvel[:, 1] / UNITS_PER_PX)
-        return log_inverse(vy, self.log_floor)
+        vy_px = state.qvel[:, 1] / UNITS_PER_PX
+        return log_inverse(vy_px * readings.SPEED_UNITS[self.speed_unit], self.log_floor)
 
     def speed_ok(self, state: LanderState) -> np.ndarray:
         """The paper's speed test (|vx|, |vy| <= 30 px/s by default, see speed_test)."""

@@ -90,11 +90,6 @@ def heading_ok(test: str, limit: float, cos_h: np.ndarray, sin_h: np.ndarray) ->
     return cos_h <= limit
 
 
-def reward_speed(speed_unit: str, vy_px: np.ndarray) -> np.ndarray:
-    """The V_y of the reward's log(1/V_y) in ``speed_unit``, from the vertical speed in px/s."""
-    return vy_px * SPEED_UNITS[speed_unit]
-
-
 def speed_ok(test: str, limit: float, velocity_px: np.ndarray) -> np.ndarray:
     """The paper's speed test "v_x, v_y <= limit" on (N, 2) velocities as ``test`` reads it."""
     values = np.abs(velocity_px) if test == "absolute" else velocity_px

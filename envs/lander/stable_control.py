@@ -32,13 +32,13 @@ class StableControlTask(PaperTask):
     As :class:`DirectLandingTask`.
 
     ## Rewards
-    The paper's R = -k + 3 sin(theta) + log(1/|vy|) with k = max{x, y, x', y'} / 10 - 25 (px; x' =
-    500 - x, y' = 500 - y, so k is 0 at the centre and 25 at an edge), as components ``boundary``
-    (-k), ``heading`` and ``vertical_speed`` (V_y in ``speed_unit``); speeds under ``log_floor`` (1
-    px/s) count as it. ``delta_reward=True`` gives R_t - R_(t-1) per component; a step that touches
-    the ground pays R of the lander just before its first contact. Components ``time`` and
-    ``outcome``: as in :class:`DirectLandingTask` (0 unless ``time_penalty`` / ``outcome_reward`` is
-    set).
+    The paper's R = -k + 3 sin(theta) + log(1/|vy|) with k = max{x, y, x', y'} / 10 - 25 (px;
+    x' = 500 - x, y' = 500 - y, so k is 0 at the centre and 25 at an edge), as components
+    ``boundary`` (-k), ``heading`` and ``vertical_speed`` (V_y in ``speed_unit``); speeds under
+    ``log_floor`` (1 px/s) count as it. ``delta_reward=True`` gives R_t - R_(t-1) per component; a
+    step that touches the ground pays R of the lander just before its first contact. Components
+    ``time`` and ``outcome``: as in :class:`DirectLandingTask` (0 unless ``time_penalty`` /
+    ``outcome_reward`` is set).
 
     ## Starting State
     Near the centre: x, y in [225, 275] px, |vx|, |vy| <= 10 px/s, tilt within 5 deg, not turning
