@@ -242,6 +242,33 @@ def test_the_lab_criterion_alone_calls_for_the_confirmation(tmp_path):
     assert lab["solved/frames"] <= lab["goal/frames"] == lab["train/frames"]  # not at it
 
 
+def test_a_failed_lab_confirmation_is_tried_again_while_the_criterion_holds(tmp_path):
+    """goal_on=train_last_100 on the Mars rover DQN: exploring episodes average 44 early while
+    the greedy policy still scores 40, so the confirmation the criterion calls for fails; the
+    validations after it, while the last 100 still average 44, call for new ones until the
+    policy meets the goal on held-out episodes, and the run stops there."""
+    folder = tmp_path / "run"
+    args = [
+        "experiment=mars_rover_dqn",
+        f"run_dir={folder}",
+        *RUN,
+        "collector.total_frames=20000",
+        "eval.goal_return=44",
+        "eval.goal_on=train_last_100",
+        "eval.stop_at_goal=true",
+    ]
+    assert cli("train", *args) == 0
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["solved/frames"] <= summary["first_crossing/frames"] < summary["goal/frames"]
+    assert summary["goal/confirmations"] == summary["confirm/attempts"] >= 2
+    assert summary["goal/frames"] == summary["train/frames"] < 20000  # stopped at the goal
+    assert summary["delivered/kind"] == "confirmed" and summary["eval/mean_return"] >= 44
+    with open(folder / "metrics.csv", newline="") as handle:
+        tried = [r for r in csv.DictReader(handle) if r.get("confirm/mean_return")]
+    assert len(tried) == summary["confirm/attempts"]
+    assert float(tried[0]["confirm/mean_return"]) < 44 <= float(tried[-1]["confirm/mean_return"])
+
+
 def test_the_best_checkpoint_is_kept_beside_the_latest(tmp_path):
     folder = tmp_path / "run"
     args = [

@@ -351,7 +351,8 @@ class EvalConfig(Schema):
     goal_on: str = opt("eval", one_of("eval", "train_last_100"))
     """What calls for a confirmation: a validation meeting the goal, or the mean return of
     the last 100 training episodes reaching goal_return (the lecture lab's "solved", recorded
-    as solved/*)."""
+    as solved/*; after a failed confirmation, each validation at which that average still
+    meets it calls for a new one)."""
     stop_at_goal: bool = False
     """End the run when the goal is confirmed."""
     goal_fraction: float | None = opt(None, optional(between(0.0, 1.0, low_open=True)))

@@ -63,10 +63,14 @@ class Window:
         per_step = done[..., 0].numel()  # frames a time step of the batch holds
         for k, position in enumerate(where[order].tolist()):
             self.recent.append(float(returns[tuple(position)]))
-            full = self.solved is None and len(self.recent) == RECENT_EPISODES
-            if full and float(np.mean(self.recent)) >= self.solve_at:
+            mean = self.recent_mean()
+            if self.solved is None and mean is not None and mean >= self.solve_at:
                 frames = frames_before + (position[-1] + 1) * per_step
                 self.solved = (self.episodes + k + 1, frames)
+
+    def recent_mean(self) -> float | None:
+        """The average of the last 100 episode returns, once there are 100."""
+        return float(np.mean(self.recent)) if len(self.recent) == RECENT_EPISODES else None
 
     def flush(self) -> dict[str, float]:
         out = {k: float(np.mean(v)) for k, v in self.values.items()}
@@ -76,8 +80,8 @@ class Window:
             out["train/episode_length"] = float(np.mean(self.lengths))
         if self.successes:
             out["train/success_rate"] = float(np.mean(self.successes))
-        if len(self.recent) == RECENT_EPISODES:
-            out["train/return_last_100"] = float(np.mean(self.recent))
+        if (mean := self.recent_mean()) is not None:
+            out["train/return_last_100"] = mean
         self.values, self.returns, self.lengths, self.successes = {}, [], [], []
         return out
 

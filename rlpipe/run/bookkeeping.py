@@ -133,7 +133,8 @@ class Bookkeeping:
             }
             session.log(row, frames)
             self.tick, self.tick_frames = now, frames
-        if self.window.solved is not None and not self.solved_seen:  # the lab's criterion
+        solved_now = self.window.solved is not None and not self.solved_seen
+        if solved_now:  # the lab's criterion
             self.solved_seen = True
             episodes, at = self.window.solved
             session.first_crossing.update({"solved/episodes": episodes, "solved/frames": at})
@@ -141,6 +142,8 @@ class Bookkeeping:
                 self.protocol.confirm(self.actor, frames, self._extra())
         if self.schedule.due("eval", frames):
             self.validate(frames)
+            if not solved_now:
+                self.reconfirm(frames)
         if self.schedule.due("save", frames):
             session.save(frames, self.state(frames))
         if (self.protocol.confirmed and cfg.eval.stop_at_goal) or session.stop_requested():
@@ -150,6 +153,15 @@ class Bookkeeping:
     def validate(self, frames: int) -> None:
         self.protocol.validate(self.actor, frames, {**self.reference, **self._extra()})
         self.validated_at = frames
+
+    def reconfirm(self, frames: int) -> None:
+        """After the lab's criterion and a failed confirmation: at each validation where the
+        last 100 training episodes still average the goal, the policy is confirmed afresh on new
+        held-out episodes (as a later crossing is with eval.goal_on=eval)."""
+        if self.solved_seen and not self.protocol.confirmed:
+            mean = self.window.recent_mean()
+            if mean is not None and mean >= self.window.solve_at:
+                self.protocol.confirm(self.actor, frames, self._extra())
 
     def _extra(self) -> dict:
         return {"train/episodes": self.progress["episodes"]}  # for goal/episodes

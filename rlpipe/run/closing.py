@@ -77,7 +77,8 @@ def _goal(cfg, s: dict[str, Any]) -> str | None:
         )
     crossing = s.get("first_crossing/frames")
     if crossing is not None:
-        return f"{what}: not confirmed (first met by a validation at {int(crossing):,} frames)"
+        by = "the last 100 training episodes" if ev.goal_on == "train_last_100" else "a validation"
+        return f"{what}: not confirmed (first met by {by} at {int(crossing):,} frames)"
     return f"{what}: not met"
 
 

@@ -7,7 +7,8 @@ delivered policy.
 - **Confirmation** (``eval.confirm_episodes``, stream "confirm" k): when a validation first
   meets the goal, the policy plays fresh held-out episodes; the goal counts only if they meet it
   too (``goal/*`` in summary.json), else training goes on and the next crossing is confirmed on
-  new episodes. Logged as ``confirm/*``.
+  new episodes. With eval.goal_on=train_last_100 the training episodes' last-100 average calls
+  for it instead (bookkeeping.Bookkeeping). Logged as ``confirm/*``.
 - **Test** (``eval.test_episodes``, stream "test"): the final evaluation of the delivered policy
   (summary.json's ``eval/*``, logged as ``final/*``) and `rlpipe eval`; used for no decision.
 
@@ -96,7 +97,7 @@ class Protocol:
         it (the confirmed checkpoint is saved and ``goal/*`` recorded)."""
         session, ev, extra = self.session, self.cfg.eval, extra or {}
         crossing = session.first_crossing
-        if not crossing:
+        if "first_crossing/frames" not in crossing:  # (the lab's solved/* may be there)
             crossing.update(
                 {"first_crossing/frames": frames, "first_crossing/seconds": session.elapsed()}
             )
