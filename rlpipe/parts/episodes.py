@@ -63,14 +63,18 @@ class Window:
         per_step = done[..., 0].numel()  # frames a time step of the batch holds
         for k, position in enumerate(where[order].tolist()):
             self.recent.append(float(returns[tuple(position)]))
-            mean = self.recent_mean()
-            if self.solved is None and mean is not None and mean >= self.solve_at:
+            if self.solved is None and self.criterion_holds():
                 frames = frames_before + (position[-1] + 1) * per_step
                 self.solved = (self.episodes + k + 1, frames)
 
     def recent_mean(self) -> float | None:
         """The average of the last 100 episode returns, once there are 100."""
         return float(np.mean(self.recent)) if len(self.recent) == RECENT_EPISODES else None
+
+    def criterion_holds(self) -> bool:
+        """Whether the last 100 returns average at least ``solve_at`` (the lab's "solved")."""
+        mean = self.recent_mean()
+        return self.solve_at is not None and mean is not None and mean >= self.solve_at
 
     def flush(self) -> dict[str, float]:
         out = {k: float(np.mean(v)) for k, v in self.values.items()}

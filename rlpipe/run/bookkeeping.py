@@ -158,10 +158,8 @@ class Bookkeeping:
         """After the lab's criterion and a failed confirmation: at each validation where the
         last 100 training episodes still average the goal, the policy is confirmed afresh on new
         held-out episodes (as a later crossing is with eval.goal_on=eval)."""
-        if self.solved_seen and not self.protocol.confirmed:
-            mean = self.window.recent_mean()
-            if mean is not None and mean >= self.window.solve_at:
-                self.protocol.confirm(self.actor, frames, self._extra())
+        if self.solved_seen and not self.protocol.confirmed and self.window.criterion_holds():
+            self.protocol.confirm(self.actor, frames, self._extra())
 
     def _extra(self) -> dict:
         return {"train/episodes": self.progress["episodes"]}  # for goal/episodes
