@@ -7,8 +7,11 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 comma  := ,
 EXTRAS ?= dev
-# pytest-xdist workers for `make test` (auto: one per core); each test file stays on one worker
+# pytest-xdist workers for `make test` (auto: one per core); tests are scheduled one by one,
+# heaviest first, those sharing a module fixture as a group (tests/conftest.py)
 TEST_JOBS ?= auto
+# more pytest options for `make test`, e.g. TEST_ARGS="-p randomly" for a random order
+TEST_ARGS ?=
 STAMP  := $(VENV)/.installed-$(subst $(comma),-,$(EXTRAS))
 export MUJOCO_GL ?= osmesa
 
@@ -30,7 +33,7 @@ train: system $(STAMP)
 test: system $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadfile --durations=15
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadgroup --no-loadscope-reorder --durations=15 $(TEST_ARGS)
 
 bench: system  # SB3 for the comparison, Ray for the scaling figures
 	$(MAKE) EXTRAS=dev,bench,distributed $(VENV)/.installed-dev-bench-distributed

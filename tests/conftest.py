@@ -1,7 +1,18 @@
-"""Shared fixtures: every test runs in its own folder, W&B stays quiet and offline."""
+"""Shared fixtures: every test runs in its own folder, W&B stays quiet and offline.
+
+Scheduling (`make test` runs pytest-xdist with ``--dist loadgroup``): a test that uses a
+module-scoped fixture is grouped with the other users of it in its module, so that the fixture is
+built once, on one worker; every other test is scheduled on its own. Tests start heaviest first,
+by the durations in tests/durations.json (``pytest --store-durations`` rewrites it), so that no
+worker is left with a long test at the end; under pytest-randomly (``-p randomly``) the order is
+random instead. A test that hits the timeout (pytest-timeout, pyproject.toml) fails with its
+stack, and the processes it started end with it.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import json
 import math
 import os
 import subprocess
@@ -9,11 +20,84 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import psutil
 import pytest
 
 os.environ.setdefault("WANDB_SILENT", "true")
 os.environ.setdefault("MUJOCO_GL", "osmesa")
 REPO = Path(__file__).resolve().parents[1]
+DURATIONS = Path(__file__).with_name("durations.json")
+UNMEASURED_S = 1.0
+"""The guess for a test tests/durations.json does not know yet."""
+
+
+# ---------------------------------------------------------------- scheduling and timeouts
+def pytest_addoption(parser):
+    parser.addoption(
+        "--store-durations",
+        action="store_true",
+        help="write each test's duration (setup, call and teardown) to tests/durations.json",
+    )
+
+
+def _module_fixture(item) -> bool:
+    info = getattr(item, "_fixtureinfo", None)
+    return info is not None and any(
+        defs[-1].scope == "module" for defs in info.name2fixturedefs.values() if defs
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if _module_fixture(item):
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+    if config.pluginmanager.hasplugin("randomly"):
+        return  # pytest-randomly has shuffled them
+    known = json.loads(DURATIONS.read_text()) if DURATIONS.exists() else {}
+    cost = {item.nodeid: known.get(item.nodeid, UNMEASURED_S) for item in items}
+    groups: dict[str, float] = {}
+    for item in items:
+        for mark in item.iter_markers("xdist_group"):
+            groups[mark.args[0]] = groups.get(mark.args[0], 0.0) + cost[item.nodeid]
+
+    def weight(item) -> float:  # a group's tests stay together, weighed as one
+        marks = list(item.iter_markers("xdist_group"))
+        return groups[marks[0].args[0]] if marks else cost[item.nodeid]
+
+    items.sort(key=weight, reverse=True)  # stable: a module's order within its weight
+
+
+_measured: dict[str, float] = {}
+
+
+def pytest_runtest_logreport(report):
+    if os.environ.get("PYTEST_XDIST_WORKER") is None:  # the controller, or a run without xdist
+        _measured[report.nodeid] = _measured.get(report.nodeid, 0.0) + report.duration
+
+
+def pytest_sessionfinish(session):
+    if session.config.getoption("--store-durations") and not hasattr(session.config, "workerinput"):
+        ordered = dict(
+            sorted(((k, round(v, 1)) for k, v in _measured.items()), key=lambda kv: -kv[1])
+        )
+        DURATIONS.write_text(json.dumps(ordered, indent=0) + "\n")
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_call(item):
+    """A test that times out takes the processes it started with it (runs, Ray workers)."""
+    me = psutil.Process()
+    before = {p.pid for p in me.children(recursive=True)}
+    try:
+        return (yield)
+    except BaseException as err:
+        if "Timeout" in f"{type(err).__name__}: {err}":
+            started = [p for p in me.children(recursive=True) if p.pid not in before]
+            for process in started:
+                with contextlib.suppress(psutil.Error):
+                    process.kill()
+            psutil.wait_procs(started, timeout=10)
+        raise
 
 
 @pytest.fixture
@@ -78,10 +162,14 @@ SCALED_RUN = [
 
 def check_weights_reach_workers(overrides: list[str], max_stale_batches: int):
     """Workers act on their own copy of the policy: a change of the learner's weights (and of
-    its epsilon) reaches them at a push and not before; ``max_stale_batches``: batches already
-    collected or in flight when the push happens (0 for sync collection; async workers run
-    ahead of the learner, up to 2 batches each: one queued, one being collected, in any order
-    across workers). Returns the config and the first batch."""
+    its epsilon) reaches them at a push and not before. ``max_stale_batches``: batches holding
+    actions of the old weights that may still arrive after the push, which is what the weight
+    scheme allows. Sync collection: 0. Async local workers: one per worker; the push
+    (SharedMemWeightSyncScheme, sync=True) returns only when every worker has acknowledged the
+    new weights, and applies them between two policy calls, so each worker holds at most one
+    batch with old actions: the one waiting in the queue, or the one it is collecting (partly
+    old). Those batches may come in any order across workers. Returns the config and the first
+    batch."""
     import torch
     from tensordict.nn import TensorDictSequential
 
@@ -115,7 +203,8 @@ def check_weights_reach_workers(overrides: list[str], max_stale_batches: int):
         # in after another worker's first batch from the new ones. What must hold: at most
         # max_stale_batches old-weight batches after the push, all others from the new ones (a
         # worker the push missed would keep sending old-weight batches: about half of the 8
-        # batches past the stale ones).
+        # batches past the stale ones; a push that did not wait for the acknowledgements lets a
+        # worker start one more rollout on the old weights).
         greedy = [bool((next(batches)["action"] == 2).all()) for _ in range(max_stale_batches + 8)]
         assert greedy.count(False) <= max_stale_batches, greedy
     finally:

@@ -3,7 +3,7 @@ left as it is), so that `make bench`'s scripts can be learnt without hours of me
 
 from __future__ import annotations
 
-import subprocess
+import runpy
 import sys
 
 import pytest
@@ -18,16 +18,16 @@ def test_the_benchmarks_are_found():
 
 
 @pytest.mark.parametrize("name", SCRIPTS)
-def test_bench_script_help_prints_usage_and_runs_nothing(name):
+def test_bench_script_help_prints_usage_and_runs_nothing(name, monkeypatch, capsys):
+    """``python -m bench.NAME --help``, run as that command runs it (the module as __main__),
+    in this process: the libraries it imports are loaded once for all the scripts."""
     results = REPO / "bench" / "results.md"
     before = results.read_bytes()
-    done = subprocess.run(
-        [sys.executable, "-m", f"bench.{name}", "--help"],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert done.stdout.startswith("usage:") and "--help" in done.stdout
+    monkeypatch.setattr(sys, "argv", [f"bench/{name}.py", "--help"])
+    monkeypatch.chdir(REPO)
+    with pytest.raises(SystemExit) as done:
+        runpy.run_module(f"bench.{name}", run_name="__main__", alter_sys=True)
+    out = capsys.readouterr().out
+    assert done.value.code in (0, None), capsys.readouterr().err[-2000:]
+    assert out.startswith("usage:") and "--help" in out
     assert results.read_bytes() == before

@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from pathlib import Path
 
 import pytest
+from filelock import FileLock
 
 from conftest import cli
 from rlpipe.config import compose_run, options, tracking_reads, untracked
@@ -22,6 +24,31 @@ TINY = [
     "eval.num_envs=3",
     "logger.wandb.mode=disabled",
 ]
+COMPILED = "lander_dqn"
+"""The one preset run as it compiles (torch.compile's warm-up, tens of seconds); every other
+preset that compiles runs eager here."""
+MODEL_FRAMES = 1600
+"""Frames a walker run estimates its model from (the presets' 12,800 take ~10 s)."""
+BATCH_FRAMES, EPOCHS = 512, 2
+"""At most, a batch's frames and PPO's epochs over it (lander_ppo's 8192 x 10 take ~5 s)."""
+
+
+def tiny(name: str) -> list[str]:
+    """TINY, and the preset's own costs cut where its config has them."""
+    with untracked():
+        cfg = compose_run([f"experiment={name}"]).cfg
+    extra = []
+    if getattr(cfg.algo, "compile", False) and name != COMPILED:
+        extra.append("algo.compile=false")
+    if getattr(cfg.env, "model_frames", 0) > MODEL_FRAMES:
+        extra.append(f"env.model_frames={MODEL_FRAMES}")
+    if cfg.collector.frames_per_batch > BATCH_FRAMES and getattr(cfg.algo, "epochs", 0):
+        extra.append(f"collector.frames_per_batch={BATCH_FRAMES}")
+        extra.append(f"algo.minibatch_size={min(cfg.algo.minibatch_size, BATCH_FRAMES // 4)}")
+        extra.append(f"algo.epochs={min(cfg.algo.epochs, EPOCHS)}")
+    return [*TINY, *extra]
+
+
 VARIANTS = [(name, []) for name in options("experiment")] + [
     # paths the presets leave untouched, so that every key is exercised
     (
@@ -61,22 +88,50 @@ VARIANTS = [(name, []) for name in options("experiment")] + [
     ("mars_rover_dqn", ["device=auto"]),  # cpu here: no GPU
     ("walker_mujoco_ppo", ["env.max_steps=20", "+env.options.vary_physics=false"]),
 ]
-DONE: set[int] = set()
+
+
+class Variants:
+    """Each variant trained at most once per test session, by whichever test asks first, on any
+    xdist worker (a lock per variant in the session's shared folder): its exit code, folder and
+    the config keys it read."""
+
+    def __init__(self, root: Path):
+        self.root = root
+
+    def run(self, index: int) -> dict:
+        record = self.root / f"{index}.json"
+        with FileLock(f"{record}.lock"):
+            if not record.exists():
+                name, extra = VARIANTS[index]
+                folder = self.root / f"run{index}"
+                with tracking_reads() as reads:
+                    code = cli(
+                        "train", f"experiment={name}", f"run_dir={folder}", *tiny(name), *extra
+                    )
+                result = {"code": code, "folder": str(folder), "reads": sorted(reads)}
+                record.write_text(json.dumps(result))
+            return json.loads(record.read_text())
+
+
+@pytest.fixture(scope="session")
+def variants(tmp_path_factory, worker_id) -> Variants:
+    base = tmp_path_factory.getbasetemp()
+    root = (base if worker_id == "master" else base.parent) / "experiment-variants"
+    root.mkdir(exist_ok=True)
+    return Variants(root)
 
 
 @pytest.mark.parametrize(
     "index", range(len(VARIANTS)), ids=[" ".join([n, *o]) for n, o in VARIANTS]
 )
-def test_experiment_runs_end_to_end(index, tmp_path):
-    name, extra = VARIANTS[index]
-    folder = tmp_path / "run"
-    with tracking_reads():
-        assert cli("train", f"experiment={name}", f"run_dir={folder}", *TINY, *extra) == 0
+def test_experiment_runs_end_to_end(index, variants):
+    result = variants.run(index)
+    assert result["code"] == 0
+    folder = Path(result["folder"])
     summary = json.loads((folder / "summary.json").read_text())
     assert "eval/mean_return" in summary and "time/total_s" in summary
     assert (folder / "config.yaml").exists() and (folder / "metrics.csv").exists()
     assert any((folder / "checkpoints").iterdir())
-    DONE.add(index)
 
 
 def _schemas_in(node, found: set[type]) -> None:
@@ -86,19 +141,21 @@ def _schemas_in(node, found: set[type]) -> None:
             _schemas_in(getattr(node, f.name), found)
 
 
-def test_every_config_key_is_read_by_something():
-    """A key nothing reads is a lie in the config (TorchRL's DQN example has one)."""
-    if len(DONE) < len(VARIANTS):
-        pytest.skip("needs every experiment run above in this session")
+def test_every_config_key_is_read_by_something(variants):
+    """A key nothing reads is a lie in the config (TorchRL's DQN example has one). The reads are
+    those of every variant's run (trained here if no test has yet)."""
+    # from the last variant back: the end-to-end tests, in collection order, take them from the
+    # first on (on another worker), and each is trained once either way
+    indices = reversed(range(len(VARIANTS)))
+    reads = {tuple(read) for index in indices for read in variants.run(index)["reads"]}
     used: set[type] = set()
     with untracked():
         for name, extra in VARIANTS:
             _schemas_in(compose_run([f"experiment={name}", *extra]).cfg, used)
-    with tracking_reads() as reads:
-        unread = sorted(
-            f"{schema.__name__}.{f.name}"
-            for schema in used
-            for f in dataclasses.fields(schema)
-            if (schema.__name__, f.name) not in reads
-        )
+    unread = sorted(
+        f"{schema.__name__}.{f.name}"
+        for schema in used
+        for f in dataclasses.fields(schema)
+        if (schema.__name__, f.name) not in reads
+    )
     assert not unread, f"config keys read by nothing: {unread}"

@@ -201,33 +201,34 @@ def _assert_restores_everything(folder: Path, path: Path) -> None:
 
 
 def test_kill_during_a_checkpoint_write_keeps_the_previous_one(tmp_path):
-    """SIGKILL while a large replay buffer is being saved: the temporary file is left, the
-    previous checkpoint is intact and loads, and resume works (and removes the partial file)."""
+    """SIGKILL while a checkpoint (the replay buffer included) is being saved: the temporary
+    file is left, the previous checkpoint is intact and loads, and resume works (and removes the
+    partial file). The run holds its second write after the first bytes (checkpoint.HOLD_WRITE),
+    so the kill always lands inside the write."""
     folder = tmp_path / "run"
     args = [
         *DQN,
         "checkpoint.replay_buffer=true",
-        "algo.buffer_size=400000",
-        "collector.init_random_frames=100000000",  # collect only: the buffer grows fast
-        "collector.frames_per_batch=1024",
-        "checkpoint.every_frames=65536",
-        "logger.every_frames=65536",
+        "collector.init_random_frames=100000000",  # collect only: no learning needed here
+        "checkpoint.every_frames=1024",
         "eval.every_frames=100000000",
         "logger.wandb.mode=disabled",
     ]
     proc = start(
-        "train", *args, f"run_dir={folder}", "collector.total_frames=10000000", cwd=tmp_path
+        "train",
+        *args,
+        f"run_dir={folder}",
+        "collector.total_frames=10000000",
+        cwd=tmp_path,
+        env={checkpoint.HOLD_WRITE: "2"},
     )
     ckpts = folder / "checkpoints"
-
-    def second_save_under_way():
-        return checkpoint.latest(ckpts) is not None and list(ckpts.glob(".step_*.tmp"))
-
-    wait_until(second_save_under_way, proc, poll=0.002)
+    wait_until(lambda: (ckpts / checkpoint.HELD_MARK).exists(), proc)
+    assert checkpoint.latest(ckpts) is not None  # the first write completed
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
     partial = list(ckpts.glob(".step_*.tmp"))
-    assert partial, "the kill came after the write completed; nothing was exercised"
+    assert len(partial) == 1, partial
     good = checkpoint.latest(ckpts)
     payload = checkpoint.load(good, "mars_rover_dqn")
     assert payload["frames"] == int(good.stem.split("_")[1])
@@ -367,7 +368,7 @@ def test_unreachable_wandb_falls_back_to_offline(tmp_path):
         env={
             "WANDB_BASE_URL": "http://127.0.0.1:9",
             "WANDB_API_KEY": "0" * 40,
-            "RLPIPE_WANDB_INIT_TIMEOUT": "5",
+            "RLPIPE_WANDB_INIT_TIMEOUT": "2",
         },
     )
     assert result.returncode == 0, result.stderr

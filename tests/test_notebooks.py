@@ -18,6 +18,21 @@ _spec.loader.exec_module(_execute)
 TRAINED = _execute.TRAINED
 """notebook -> {parameter: (experiment, overrides)}: the runs `make notebooks` shows it on."""
 
+SMALLEST = {
+    # notebook -> a cell run after its parameters cell: the smallest runs that still draw every
+    # figure (the notebook's own small runs are sized to show something a reader can look at)
+    "06_walker_physics": """QUICK = {
+    "walker_mujoco_policy_iteration": ["env.model_frames=1600"],
+    "walker_mujoco_reinforce": ["collector.total_frames=800", "env.model_frames=1600"],
+    "walker_mujoco_ppo": ["collector.total_frames=2048", "env.model_frames=1600"],
+    "walker_mujoco_ppo_continuous": ["collector.total_frames=2048", "env.model_frames=1600"],
+}
+RUN = [*RUN, "eval.episodes=5", "eval.test_episodes=5", "eval.confirm_episodes=5",
+       "eval.num_envs=5"]
+EPISODES = 5""",
+}
+"""What the test runs each notebook on, where its own parameters are more than it needs."""
+
 NOTEBOOKS = sorted((REPO / "notebooks").glob("*.ipynb"))
 EXPECTED = [
     "01_bellman_mars_rover",
@@ -76,6 +91,11 @@ def test_notebook_runs_top_to_bottom(path, tmp_path):
         for cell in notebook.cells
         if "injected-parameters" not in cell.metadata.get("tags", [])
     ]
+    if path.stem in SMALLEST:
+        where = next(
+            i for i, c in enumerate(notebook.cells) if "parameters" in c.metadata.get("tags", [])
+        )
+        notebook.cells.insert(where + 1, nbformat.v4.new_code_cell(SMALLEST[path.stem]))
     for cell in notebook.cells:
         if cell.cell_type == "code":
             cell.outputs, cell.execution_count = [], None

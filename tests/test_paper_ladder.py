@@ -20,6 +20,7 @@ TINY = (
     "eval.test_episodes=3",
     "logger.every_frames=64",
     "checkpoint.every_frames=128",
+    "algo.compile=false",  # the tuned rung compiles: its warm-up is not what this test is about
 )
 
 

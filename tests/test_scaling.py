@@ -18,7 +18,7 @@ from rlpipe.scale import collectors
 def test_learner_weights_reach_local_workers_only_when_pushed(sync):
     cfg, first = check_weights_reach_workers(
         ["collector.workers=2", f"collector.sync={str(sync).lower()}"],
-        max_stale_batches=0 if sync else 4,
+        max_stale_batches=0 if sync else 2,  # async: one batch per worker (see the check)
     )
     if sync:  # each worker steps its own stream; worker 0 the worlds of a workers=1 run
         n = cfg.env.num_envs

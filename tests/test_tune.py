@@ -18,11 +18,14 @@ import pytest
 import yaml
 
 from conftest import cli, rlpipe
+from rlpipe.run import checkpoint
 
+FRAMES, EVERY = 10000, 2500
+"""A trial's frames and its validations' interval (four validations: enough to prune)."""
 SEARCH = [
     "experiment=gridworld_q_learning",
-    "collector.total_frames=30000",
-    "eval.every_frames=5000",
+    f"collector.total_frames={FRAMES}",
+    f"eval.every_frames={EVERY}",
     "eval.episodes=10",
     "eval.test_episodes=10",
     "logger.wandb.mode=disabled",
@@ -120,9 +123,9 @@ def test_the_validation_hook_stops_a_run(in_tmp):
     with observing_validations(hook):
         assert train_run(composed) == 0
     summary = json.loads((in_tmp / "run" / "summary.json").read_text())
-    assert len(seen) == 1 and seen[0][0] >= 5000 and len(seen[0][1]) == 1  # the first one
+    assert len(seen) == 1 and seen[0][0] >= EVERY and len(seen[0][1]) == 1  # the first one
     assert summary["run/stopped_by"] == "pruned"
-    assert summary["train/frames"] == seen[0][0] < 30000
+    assert summary["train/frames"] == seen[0][0] < FRAMES
 
 
 def test_a_trial_below_the_median_is_pruned():
@@ -150,21 +153,25 @@ def _completed(root: Path) -> dict[int, tuple]:
 
 @pytest.fixture(scope="module")
 def killed_and_resumed(tmp_path_factory):
-    """A 4-trial search SIGKILLed while its second trial runs, then resumed."""
+    """A 4-trial search SIGKILLed while its second trial runs, then resumed. The search holds
+    the second trial's first checkpoint write (checkpoint.HOLD_WRITE): the kill always comes
+    while that trial runs, after the first one finished."""
     tmp = tmp_path_factory.mktemp("tune")
     (tmp / "space.yaml").write_text(yaml.safe_dump(SPACE))
     root = tmp / "search"
     args = ["tune", *SEARCH, "tune.trials=4", "tune.space=space.yaml", f"run_dir={root}"]
     exe = Path(sys.executable).with_name("rlpipe")
+    second = os.path.join("trials", "1", "checkpoints")
     process = subprocess.Popen(
-        [str(exe), *args], cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+        [str(exe), *args],
+        cwd=tmp,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env={**os.environ, checkpoint.HOLD_WRITE: f"1:{second}"},
     )
     try:
-        for line in process.stdout:  # the first trial finished ...
-            if line.startswith("[tune 1/4]"):
-                break
         deadline = time.monotonic() + 120
-        while not (root / "trials" / "1" / "metrics.csv").exists():  # ... the second one runs
+        while not (root / second / checkpoint.HELD_MARK).exists():  # the second trial runs
             assert time.monotonic() < deadline and process.poll() is None
             time.sleep(0.05)
         before = _completed(root)
@@ -172,7 +179,6 @@ def killed_and_resumed(tmp_path_factory):
         assert process.wait(timeout=30) == -signal.SIGKILL
     finally:
         process.kill()
-        process.stdout.close()
     resumed = rlpipe("tune", f"resume={root}", cwd=tmp)
     return tmp, root, before, resumed
 
@@ -204,7 +210,7 @@ def test_best_yaml_is_a_preset_rlpipe_train_runs(killed_and_resumed):
     config = yaml.safe_load((tmp / "again" / "config.yaml").read_text())
     assert config["algo"]["lr"] == pytest.approx(study.best_params["algo.lr"])
     assert config["algo"]["epsilon_decay_frames"] == study.best_params["algo.epsilon_decay_frames"]
-    assert config["collector"]["total_frames"] == 30000
+    assert config["collector"]["total_frames"] == FRAMES
 
 
 def test_report_of_a_search(killed_and_resumed, capsys):
@@ -227,7 +233,7 @@ def test_parallel_trials_share_one_study(backend, tmp_path):
     done = rlpipe(
         "tune",
         *SEARCH,
-        "collector.total_frames=10000",
+        f"collector.total_frames={FRAMES // 2}",
         "tune.trials=3",
         "tune.jobs=2",
         f"tune.backend={backend}",

@@ -107,13 +107,16 @@ class Schema:
 
 @contextlib.contextmanager
 def tracking_reads() -> Iterator[set[tuple[str, str]]]:
-    """Record (schema name, field) for every config field read inside the block."""
-    previous = _TRACK["on"]
-    _TRACK["on"] = True
+    """Record (schema name, field) for every config field read inside the block, in a set of
+    the block's own (an enclosing block's set gets them too)."""
+    previous, outer = _TRACK["on"], _TRACK["reads"]
+    reads: set[tuple[str, str]] = set()
+    _TRACK["on"], _TRACK["reads"] = True, reads
     try:
-        yield _TRACK["reads"]
+        yield reads
     finally:
-        _TRACK["on"] = previous
+        _TRACK["on"], _TRACK["reads"] = previous, outer
+        outer |= reads
 
 
 @contextlib.contextmanager

@@ -28,9 +28,12 @@ A checkpoint is a dict saved with torch.save:
 from __future__ import annotations
 
 import contextlib
+import itertools
+import os
 import pickle
 import random
 import re
+import time
 import zipfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -47,6 +50,14 @@ CHECKPOINT_FORMAT = 2
 KINDS = ("step", "best", "confirmed")
 _NAMES = {kind: re.compile(rf"{kind}_(\d+)\.pt$") for kind in KINDS}
 _NAME = _NAMES["step"]
+HOLD_WRITE = "RLPIPE_HOLD_CHECKPOINT_WRITE"
+"""A test hook (tests/test_faults.py, tests/test_tune.py). Set to ``N`` or ``N:PART``, the N-th
+checkpoint write of the process (of those whose path contains PART) stops after its first bytes,
+creates ``.write-held`` beside the file, and waits to be killed, so that a test's SIGKILL lands
+during a write, never after it. Unset, as everywhere outside those tests, it costs one lookup
+per save."""
+HELD_MARK = ".write-held"
+_writes = itertools.count(1)
 
 
 def rng_state() -> dict[str, Any]:
@@ -87,8 +98,9 @@ def save(
         "score": score,
         "state": state,
     }
+    held = _held(path)
     with atomic_open(path, "wb") as handle:
-        writer = _Writer(handle)
+        writer = _Writer(handle, held)
         try:
             torch.save(payload, writer)
         except RuntimeError:
@@ -101,19 +113,36 @@ def save(
     return path
 
 
+def _held(path: Path) -> Path | None:
+    """HOLD_WRITE's mark for this write, if it is the one to hold."""
+    hold = os.environ.get(HOLD_WRITE)
+    if not hold:
+        return None
+    count, _, part = hold.partition(":")
+    if part not in str(path) or next(_writes) != int(count):
+        return None
+    return path.parent / HELD_MARK
+
+
 class _Writer:
     """A file for torch.save that keeps the OSError of a failed write (disk full, file size
     limit), which torch's zip writer reports only as an opaque RuntimeError."""
 
-    def __init__(self, handle):
-        self.handle, self.error = handle, None
+    def __init__(self, handle, held: Path | None = None):
+        self.handle, self.error, self.held = handle, None, held
 
     def write(self, data) -> int:
         try:
-            return self.handle.write(data)
+            written = self.handle.write(data)
         except OSError as err:
             self.error = err
             raise
+        if self.held is not None:  # HOLD_WRITE: the first bytes are on disk, the rest never
+            self.handle.flush()
+            self.held.touch()
+            while True:
+                time.sleep(60)
+        return written
 
     def flush(self) -> None:
         self.handle.flush()

@@ -13,7 +13,9 @@ The copy matters. For local processes TorchRL 0.15's default weight scheme share
 own parameters with the workers (``SharedMemWeightSyncScheme(atomic=False)``): every optimizer
 step would reach them mid-rollout, whatever the sync interval, and a forward pass could read two
 versions at once. ``atomic=True`` (0.16's default) keeps a private copy in each worker that only
-a push replaces; tests/test_scaling.py shows an unpushed change does not leak. Ray actors hold
+a push replaces; tests/test_scaling.py shows an unpushed change does not leak. ``sync=True``
+makes a push wait for every worker's acknowledgement: after it, no worker starts a rollout on
+the old weights. Ray actors hold
 a pickled copy anyway (``RayWeightSyncScheme`` pushes through the object store).
 """
 
@@ -115,7 +117,7 @@ def remote_collector(
             envs,
             policy,
             init_random_frames=math.ceil(init_random_frames / c.workers),
-            weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)},
+            weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True, sync=True)},
             cat_results=0 if c.sync else None,  # sync: [K * num_envs, time], rows stay put
             auto_register_policy_transforms=False,
             **common,
