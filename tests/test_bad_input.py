@@ -74,6 +74,7 @@ BAD_CONFIG = [
     (["experiment=lander_ppo", "algo.hidden=[0,64]"], ["algo.hidden", "[0, 64]", ">= 1"]),
     ([DQN, "logger.wandb.tags=[[a]]"], ["logger.wandb.tags", "list of strings"]),
     (["experiment=lander_dqn", "env.options.gravity=-5"], ["+env.options.gravity", "adds"]),
+    (["experiment=lander_dqn", "env.gravity=1e9"], ["env.gravity='1e9' is not a known key"]),
     (["experiment=lander_dqn", "env.options=[1]"], ["env.options", "a mapping"]),
     (["experiment=lander_dqn", "+env.options.bogus=1"], ["env.options", "bogus", "gravity"]),
     (["experiment=lander_dqn", "+env.options.gravity=[1]"], ["gravity", "expected a number"]),
@@ -183,6 +184,42 @@ def test_broken_run_folder_is_refused_untouched(name, damage, extra, words, fini
         for word in words:
             assert word in err[0], (word, err[0])
         assert _contents(run) == before, command
+
+
+DAMAGED_FILES = [
+    # (file, what it is made to hold, words of the error line)
+    ("summary.json", "{oops", ["summary.json is corrupt", "not valid JSON"]),
+    ("summary.json", "[1, 2]", ["summary.json is corrupt", "a JSON list"]),
+    ("summary.json", b"\xff\xfe\x00garbage", ["summary.json is corrupt"]),
+    ("metrics.csv", "hello,world\n1,2\n", ["metrics.csv is corrupt", "no step column"]),
+    ("metrics.csv", "step,train/loss\nabc,1\n", ["metrics.csv is corrupt", "not a number"]),
+    ("metrics.csv", b"\xff\xfe\x00garbage", ["metrics.csv is corrupt"]),
+]
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "words"), DAMAGED_FILES, ids=[f"{n} {c!r}" for n, c, _ in DAMAGED_FILES]
+)
+def test_report_of_a_damaged_file_is_one_line_naming_it(name, content, words, finished, tmp_path):
+    run = tmp_path / "dqn"
+    shutil.copytree(finished / "dqn", run)
+    path = run / name
+    path.write_bytes(content if isinstance(content, bytes) else content.encode())
+    buffer = io.StringIO()
+    with redirect_stderr(buffer):
+        code = cli("report", str(run))
+    err = buffer.getvalue().strip().splitlines()
+    assert code == 2 and len(err) == 1, err
+    assert str(run) in err[0] and all(word in err[0] for word in words), err[0]
+    assert not (run / "report").exists()
+
+
+def test_run_dir_that_is_a_file_is_one_line(in_tmp, capsys):
+    (in_tmp / "file").write_text("not a folder")
+    code = cli("train", "experiment=mars_rover_value_iteration", f"run_dir={in_tmp}/file")
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "is a file, not a folder" in err[0], err
+    assert (in_tmp / "file").read_text() == "not a folder"
 
 
 def test_truncated_checkpoint_in_a_real_process(finished, tmp_path):

@@ -77,7 +77,7 @@ def compose_run(overrides: list[str]) -> Composed:
     except MissingConfigException as err:
         raise RlpipeError(_missing_message(err)) from None
     except HydraException as err:
-        raise _explain(err.__cause__, err) from None
+        raise _explain(err.__cause__, err, overrides) from None
     finally:
         GlobalHydra.instance().clear()
     choices = {g: cfg.hydra.runtime.choices.get(g) for g in GROUPS}
@@ -136,7 +136,18 @@ def _refuse_unknown_keys(node: DictConfig, schema: type, prefix: str) -> None:
             _refuse_unknown_keys(child, child_type, f"{prefix}{key}.")
 
 
-def _explain(cause: BaseException | None, err: BaseException) -> RlpipeError:
+def _given(key: str, overrides: list[str]) -> Any:
+    """The value an override gave ``key`` (as written), or None."""
+    for item in reversed(overrides):
+        name, sep, value = item.partition("=")
+        if sep and name.lstrip("+~") == key:
+            return value
+    return None
+
+
+def _explain(
+    cause: BaseException | None, err: BaseException, overrides: list[str] = ()
+) -> RlpipeError:
     """Turn an OmegaConf/Hydra error into one line naming the key, the value and what is allowed."""
     key = getattr(cause, "full_key", None)
     schema = getattr(cause, "object_type", None)
@@ -178,8 +189,12 @@ def _explain(cause: BaseException | None, err: BaseException) -> RlpipeError:
         )
     if unknown:
         allowed = ", ".join(_schema_fields(schema)) if dataclasses.is_dataclass(schema) else "?"
+        given = value if value is not None else _given(key, list(overrides))
         return ConfigError(
-            key, value, f"the keys of {schema.__name__}: {allowed}", "is not a known key"
+            key,
+            NO_VALUE if given is None else given,
+            f"the keys of {schema.__name__}: {allowed}",
+            "is not a known key",
         )
     if dataclasses.is_dataclass(schema) and field_name in _schema_fields(schema):
         with untracked():

@@ -48,6 +48,10 @@ class RunFolder:
         else:
             stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
             path = _unique(RUNS_ROOT / f"{composed.experiment}-{stamp}")
+        if path.exists() and not path.is_dir():
+            raise RlpipeError(
+                f"run_dir={str(path)!r} is a file, not a folder; allowed: a new or empty folder"
+            )
         if path.exists() and any(path.iterdir()):
             raise RlpipeError(
                 f"run_dir={str(path)!r} already holds files; allowed: a new or empty folder "
@@ -86,14 +90,11 @@ class RunFolder:
                     f"run folder {str(path)!r} has no {needed.name}; allowed: a "
                     "folder written by `rlpipe train`"
                 )
-        try:
-            run.meta()
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            raise RlpipeError(f"run folder {str(path)!r}: run.json is corrupt") from None
+        run.meta()
         return run
 
     def meta(self) -> dict[str, Any]:
-        return json.loads(self.meta_path.read_text())
+        return read_json_object(self.meta_path, "run.json")
 
     def update_meta(self, **fields: Any) -> None:
         write_json(self.meta_path, {**self.meta(), **fields})
@@ -102,7 +103,9 @@ class RunFolder:
         write_json(self.summary_path, summary)
 
     def read_summary(self) -> dict[str, Any]:
-        return json.loads(self.summary_path.read_text()) if self.summary_path.exists() else {}
+        if not self.summary_path.exists():
+            return {}
+        return read_json_object(self.summary_path, "summary.json")
 
     @contextlib.contextmanager
     def discard_on_error(self, unless_started: bool = False) -> Iterator[None]:
@@ -118,6 +121,24 @@ class RunFolder:
             if not (unless_started and started):
                 shutil.rmtree(self.path, ignore_errors=True)
             raise
+
+
+def read_json_object(path: Path, name: str) -> dict[str, Any]:
+    """A JSON object file of a run folder, checked: a corrupt one ends with one line naming it."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        why = "not valid JSON" if isinstance(err, ValueError) else err.strerror or str(err)
+        raise RlpipeError(
+            f"run folder {str(path.parent)!r}: {name} is corrupt ({why}); allowed: the "
+            f"{name} `rlpipe train` writes"
+        ) from None
+    if not isinstance(data, dict):
+        raise RlpipeError(
+            f"run folder {str(path.parent)!r}: {name} is corrupt (a JSON "
+            f"{type(data).__name__}, not an object); allowed: the {name} `rlpipe train` writes"
+        )
+    return data
 
 
 def composed_yaml(composed: Composed) -> str:

@@ -58,7 +58,14 @@ def _with_options(env_cfg, make, **kwargs) -> EnvBase:
         options["max_steps"] = env_cfg.max_steps
     try:
         return make(**kwargs, **options)
-    except (TypeError, ValueError) as err:
+    except (MemoryError, TypeError, ValueError) as err:
+        if isinstance(err, MemoryError) or "bad_alloc" in str(err):  # MuJoCo's out of memory
+            raise ConfigError(
+                "env.num_envs",
+                kwargs.get("num_envs"),
+                "fewer worlds, as many as fit in this machine's memory",
+                f"needs more memory than there is ({type(err).__name__}: {err})",
+            ) from None
         raise ConfigError("env.options", dict(env_cfg.options), str(err), "is refused") from None
 
 
