@@ -243,6 +243,35 @@ def test_kill_during_a_checkpoint_write_keeps_the_previous_one(tmp_path):
     assert json.loads((folder / "summary.json").read_text())["train/frames"] >= total
 
 
+def test_a_kill_before_any_step_checkpoint_resumes_from_the_best_one(tmp_path):
+    """Killed after its first best checkpoints (validations), during its first step checkpoint
+    write: resume continues from the newest checkpoint of any kind, and metrics.csv goes on
+    from that frame, with the steps of an uninterrupted run."""
+    folder, reference = tmp_path / "run", tmp_path / "reference"
+    args = [*DQN, "eval.every_frames=512", "checkpoint.every_frames=2048"]
+    args += ["logger.wandb.mode=disabled", "collector.total_frames=3072"]
+    proc = start(
+        "train", *args, f"run_dir={folder}", cwd=tmp_path, env={checkpoint.HOLD_WRITE: "1:/step_"}
+    )
+    ckpts = folder / "checkpoints"
+    wait_until(lambda: (ckpts / checkpoint.HELD_MARK).exists(), proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    assert checkpoint.latest(ckpts) is None  # no step checkpoint: only best ones
+    newest = checkpoint.newest(ckpts)
+    assert newest.name.startswith("best_")
+    saved = checkpoint.load(newest)["frames"]
+    assert 512 <= saved < 2048
+    result = run("train", f"resume={folder}", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert cli("train", *args, f"run_dir={reference}") == 0
+    logged = steps(folder / "metrics.csv")
+    assert logged == steps(reference / "metrics.csv")  # forward only, none lost or repeated
+    resumed = json.loads((folder / "summary.json").read_text())
+    uninterrupted = json.loads((reference / "summary.json").read_text())
+    assert resumed["train/frames"] == uninterrupted["train/frames"] == 3072
+
+
 @pytest.mark.parametrize(
     ("sig", "experiment"),
     [

@@ -161,13 +161,13 @@ def killed_and_resumed(tmp_path_factory):
     root = tmp / "search"
     args = ["tune", *SEARCH, "tune.trials=4", "tune.space=space.yaml", f"run_dir={root}"]
     exe = Path(sys.executable).with_name("rlpipe")
-    second = os.path.join("trials", "1", "checkpoints")
+    second = os.path.join("trials", "1", "checkpoints")  # HOLD_WRITE sees /1/FILE
     process = subprocess.Popen(
         [str(exe), *args],
         cwd=tmp,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
-        env={**os.environ, checkpoint.HOLD_WRITE: f"1:{second}"},
+        env={**os.environ, checkpoint.HOLD_WRITE: "1:/1/"},
     )
     try:
         deadline = time.monotonic() + 120

@@ -22,7 +22,9 @@ A checkpoint is a dict saved with torch.save:
     rng             Python, NumPy and torch generator states
     score           best and confirmed: the validation (or confirmation) figures behind it
     state           the algorithm's own state (networks, optimizer, epsilon, replay buffer, the
-                    training worlds' generators, ...)
+                    training worlds' generators, ...), the same in every kind
+
+A resume continues from the newest checkpoint of any kind (``newest``).
 """
 
 from __future__ import annotations
@@ -52,10 +54,10 @@ _NAMES = {kind: re.compile(rf"{kind}_(\d+)\.pt$") for kind in KINDS}
 _NAME = _NAMES["step"]
 HOLD_WRITE = "RLPIPE_HOLD_CHECKPOINT_WRITE"
 """A test hook (tests/test_faults.py, tests/test_tune.py). Set to ``N`` or ``N:PART``, the N-th
-checkpoint write of the process (of those whose path contains PART) stops after its first bytes,
-creates ``.write-held`` beside the file, and waits to be killed, so that a test's SIGKILL lands
-during a write, never after it. Unset, as everywhere outside those tests, it costs one lookup
-per save."""
+checkpoint write of the process (of those whose ``/RUN/FILE``, the run folder's name and the
+file's, contains PART) stops after its first bytes, creates ``.write-held`` beside the file and
+waits to be killed, so that a test's SIGKILL lands during a write, never after it. Unset, as
+everywhere outside those tests, it costs one lookup per save."""
 HELD_MARK = ".write-held"
 _writes = itertools.count(1)
 
@@ -119,7 +121,7 @@ def _held(path: Path) -> Path | None:
     if not hold:
         return None
     count, _, part = hold.partition(":")
-    if part not in str(path) or next(_writes) != int(count):
+    if part not in f"/{path.parent.parent.name}/{path.name}" or next(_writes) != int(count):
         return None
     return path.parent / HELD_MARK
 
@@ -187,6 +189,18 @@ def latest(folder: Path, kind: str = "step") -> Path | None:
     """The newest checkpoint of ``kind`` (step: what a resume continues from)."""
     found = list_checkpoints(folder, kind)
     return found[-1] if found else None
+
+
+def newest(folder: Path) -> Path | None:
+    """The newest checkpoint of any kind, by frames (a step one where two share them): what a
+    resume continues from. A run killed after its first best checkpoint, before any step one,
+    resumes from the best; every kind holds the whole state."""
+    found = [
+        (int(p.stem.split("_")[1]), k == "step", p)
+        for k in KINDS
+        for p in list_checkpoints(folder, k)
+    ]
+    return max(found)[2] if found else None
 
 
 def delivered(folder: Path) -> Path | None:

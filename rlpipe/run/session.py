@@ -102,7 +102,8 @@ class Session:
             config=_container(composed),
             total_frames=self.cfg.collector.total_frames,
             start_frames=self.start_frames,
-            resume_step=self.start_frames if resume else None,
+            # a resume keeps the rows up to its checkpoint's frame (none without one)
+            resume_step=self.start_frames if self.cfg.resume else None,
         )
         torch.set_num_threads(self.cfg.threads)
         seed_everything(self.cfg.seed)
@@ -203,10 +204,10 @@ def train(composed: Composed, algorithm: Algorithm) -> int:
     if resume_dir:
         run = RunFolder.open(resume_dir)
         checkpoint.remove_partial_writes(run.checkpoints)  # left by a kill during a save
-        latest = checkpoint.latest(run.checkpoints)
-        payload = checkpoint.load(latest, composed.experiment) if latest else None
+        newest = checkpoint.newest(run.checkpoints)
+        payload = checkpoint.load(newest, composed.experiment) if newest else None
         if payload is not None:
-            payload["path"] = latest
+            payload["path"] = newest
     else:
         run, payload = RunFolder.create(composed), None
     with run.discard_on_error() if not resume_dir else contextlib.nullcontext():
