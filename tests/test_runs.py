@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -50,7 +51,23 @@ def learner_run(tmp_path_factory):
         cwd=folder.parent,
     )
     assert result.returncode == 0, result.stderr
+    (folder.parent / "train.stdout").write_text(result.stdout)
     return folder
+
+
+def test_the_closing_lines_print_commands_that_run_as_printed(learner_run):
+    """`rlpipe train`'s "next:" commands run as printed in the shell it ran in (the console
+    script's path where rlpipe is not on PATH, as with `make train`)."""
+    out = (learner_run.parent / "train.stdout").read_text()
+    (line,) = [line for line in out.splitlines() if line.startswith("  next: ")]
+    evaluate = next(c for c in line.removeprefix("  next: ").split("   ") if " eval " in c)
+    before = set((learner_run / "eval").glob("*")) if (learner_run / "eval").exists() else set()
+    done = subprocess.run(
+        shlex.split(evaluate), cwd=learner_run.parent, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, (evaluate, done.stderr[-2000:])
+    for made in set((learner_run / "eval").glob("*")) - before:  # the module's other tests
+        made.unlink()
 
 
 def test_run_folder_holds_the_contract(learner_run):

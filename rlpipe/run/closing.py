@@ -3,7 +3,23 @@ the goal, the wall clock, the run folder, and the commands a person runs next.""
 
 from __future__ import annotations
 
+import shutil
+import sys
+from pathlib import Path
 from typing import Any
+
+
+def command(name: str = "rlpipe") -> str:
+    """A console script of this environment as a person in this shell runs it: the bare name
+    where it is on PATH, else its path (``.venv/bin/rlpipe`` from the repository)."""
+    script = Path(sys.executable).with_name(name)
+    found = shutil.which(name)
+    if not script.exists() or (found and Path(found).resolve() == script.resolve()):
+        return name
+    try:
+        return str(script.absolute().relative_to(Path.cwd()))
+    except ValueError:
+        return str(script)
 
 
 def closing_lines(composed, summary: dict[str, Any], run_dir: str) -> list[str]:
@@ -15,9 +31,10 @@ def closing_lines(composed, summary: dict[str, Any], run_dir: str) -> list[str]:
         + ", ".join(_counts(summary))
         + f" in {_duration(summary.get('time/total_s', 0.0))}"
     ]
+    rlpipe = command()
     if "run/interrupted_by" in summary:
         lines.append(f"  interrupted by {summary['run/interrupted_by']}: resume with "
-                     f"rlpipe train resume={run_dir}")  # fmt: skip
+                     f"{rlpipe} train resume={run_dir}")  # fmt: skip
     if "eval/mean_return" in summary:
         delivered = ""
         if "delivered/kind" in summary:
@@ -31,9 +48,9 @@ def closing_lines(composed, summary: dict[str, Any], run_dir: str) -> list[str]:
     if summary.get("video/skipped"):
         lines.append(f"  videos skipped: {summary['video/skipped']}")
     lines.append(f"  run folder: {run_dir}")
-    nxt = [f"rlpipe report {run_dir}", f"rlpipe eval {run_dir}"]
+    nxt = [f"{rlpipe} report {run_dir}", f"{rlpipe} eval {run_dir}"]
     if cfg.logger.wandb.mode == "offline":
-        nxt.append(f"wandb sync {run_dir}/wandb/offline-run-*")
+        nxt.append(f"{command('wandb')} sync {run_dir}/wandb/offline-run-*")
     lines.append("  next: " + "   ".join(nxt))
     return lines
 
