@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import resources
 from typing import Any
@@ -136,7 +137,7 @@ def _refuse_unknown_keys(node: DictConfig, schema: type, prefix: str) -> None:
             _refuse_unknown_keys(child, child_type, f"{prefix}{key}.")
 
 
-def _given(key: str, overrides: list[str]) -> Any:
+def _given(key: str, overrides: Sequence[str]) -> Any:
     """The value an override gave ``key`` (as written), or None."""
     for item in reversed(overrides):
         name, sep, value = item.partition("=")
@@ -146,7 +147,7 @@ def _given(key: str, overrides: list[str]) -> Any:
 
 
 def _explain(
-    cause: BaseException | None, err: BaseException, overrides: list[str] = ()
+    cause: BaseException | None, err: BaseException, overrides: Sequence[str] = ()
 ) -> RlpipeError:
     """Turn an OmegaConf/Hydra error into one line naming the key, the value and what is allowed."""
     key = getattr(cause, "full_key", None)
@@ -189,7 +190,7 @@ def _explain(
         )
     if unknown:
         allowed = ", ".join(_schema_fields(schema)) if dataclasses.is_dataclass(schema) else "?"
-        given = value if value is not None else _given(key, list(overrides))
+        given = value if value is not None else _given(key, overrides)
         return ConfigError(
             key,
             NO_VALUE if given is None else given,

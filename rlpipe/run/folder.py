@@ -94,7 +94,7 @@ class RunFolder:
         return run
 
     def meta(self) -> dict[str, Any]:
-        return read_json_object(self.meta_path, "run.json")
+        return read_json_object(self.meta_path)
 
     def update_meta(self, **fields: Any) -> None:
         write_json(self.meta_path, {**self.meta(), **fields})
@@ -105,7 +105,7 @@ class RunFolder:
     def read_summary(self) -> dict[str, Any]:
         if not self.summary_path.exists():
             return {}
-        return read_json_object(self.summary_path, "summary.json")
+        return read_json_object(self.summary_path)
 
     @contextlib.contextmanager
     def discard_on_error(self, unless_started: bool = False) -> Iterator[None]:
@@ -123,8 +123,9 @@ class RunFolder:
             raise
 
 
-def read_json_object(path: Path, name: str) -> dict[str, Any]:
+def read_json_object(path: Path) -> dict[str, Any]:
     """A JSON object file of a run folder, checked: a corrupt one ends with one line naming it."""
+    name = path.name
     try:
         data = json.loads(path.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
