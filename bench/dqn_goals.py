@@ -5,12 +5,14 @@ and bootstrap 95% intervals per seed and rliable's IQM with its stratified boots
 across seeds.
 
 - ``lander_dqn`` (`make train`): lands >= 97% with mean return >= 250 on 5 of 5 seeds, median
-  wall clock of the whole run (the command, start to end) <= 4 minutes (issue 18).
+  wall clock of the whole run (the command, start to end, videos included) <= 4 minutes.
 - ``paper_direct_landing_tuned``, ``paper_stable_control_tuned``: >= 97% success on 5 of 5.
 
     .venv/bin/python -m bench.dqn_goals [--seeds 5] [--jobs 1] [--experiments NAME ...]
 
-Run it alone (--jobs 1) for the wall-clock figures. Writes its section of bench/results.md.
+Run it alone (--jobs 1) for the wall-clock figures. Writes bench/records/dqn_goals.json (the
+runs of the experiments it ran replace theirs; the others stay) and its section of
+bench/results.md from that record.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import os
 import statistics
 import time
 
+from bench import records
 from bench.common import (
     RunStore,
     add_fresh_option,
@@ -38,15 +41,15 @@ RUNS = {
 
 
 def timed(experiment: str, seed: int) -> dict:
+    """One run as `make train` runs it (videos included); its summary.json with the command's
+    wall clock and the load average before and after."""
+    before = os.getloadavg()[0]
     start = time.perf_counter()
-    summary = run_experiment(experiment, seed, ("eval.video_episodes=0",))
+    summary = run_experiment(experiment, seed)
     summary["bench/wall_s"] = time.perf_counter() - start
+    summary["bench/load"] = (before, os.getloadavg()[0])
+    summary["seed"] = seed
     return summary
-
-
-def meets(summary: dict, goal: dict) -> bool:
-    ok = summary.get("eval/success_rate", 0.0) >= goal["success"]
-    return ok and summary["eval/mean_return"] >= goal.get("return", float("-inf"))
 
 
 def section(experiment: str, summaries: list[dict]) -> list[str]:
@@ -63,16 +66,17 @@ def section(experiment: str, summaries: list[dict]) -> list[str]:
                 f"{s['eval/success_rate_high']:.1%}]",
                 f"{s['eval/mean_return']:.1f} [{s['eval/mean_return_low']:.1f}, "
                 f"{s['eval/mean_return_high']:.1f}]",
-                "yes" if meets(s, goal) else "no",
+                "yes" if records.meets(s, goal) else "no",
                 goal_at,
                 f"{s['delivered/kind']} ({int(s['delivered/frames']):,})",
                 f"{int(s['train/frames']):,}",
                 f"{s['bench/wall_s'] / 60:.1f}",
+                "{:.1f} / {:.1f}".format(*s["bench/load"]) if "bench/load" in s else "-",
             ]
         )
     header = ["seed", "test success [Wilson 95%]", "test mean return [95%]", "meets goal"]
-    header += ["goal confirmed at", "delivered", "frames", "wall min"]
-    met = sum(meets(s, goal) for s in summaries)
+    header += ["goal confirmed at", "delivered", "frames", "wall min", "load before / after"]
+    met = sum(records.meets(s, goal) for s in summaries)
     lines = [f"### {experiment}", "", markdown_table(header, rows), ""]
     for key, fmt, name in (
         ("eval/success_rate", ".1%", "success"),
@@ -120,15 +124,25 @@ def main() -> None:
         "the time limit. Wall min: the `rlpipe train` command from start to end.",
         "",
     ]
-    for name in args.experiments:
-        lines += section(name, [summaries[name, seed] for seed in range(args.seeds)])
+    groups = [
+        records.group(name, [summaries[name, seed] for seed in range(args.seeds)], RUNS[name])
+        for name in args.experiments
+    ]
+    chosen = (
+        "" if args.experiments == list(RUNS) else " --experiments " + " ".join(args.experiments)
+    )
+    command = f".venv/bin/python -m bench.dqn_goals --seeds {args.seeds} --jobs {args.jobs}"
+    if not args.no_write:  # the section shows every experiment the record holds
+        groups = records.write("dqn_goals", command + chosen, groups)["groups"]
+    for group in sorted(groups, key=lambda g: list(RUNS).index(g["experiment"])):
+        lines += section(group["experiment"], group["runs"])
+        if "measured" in group:
+            lines[-1:-1] = [
+                f"- Measured {group['measured']} (git {group['revision']}), `{group['command']}`"
+            ]
     body = "\n".join(lines)
     print(body)
     if not args.no_write:
-        chosen = (
-            "" if args.experiments == list(RUNS) else " --experiments " + " ".join(args.experiments)
-        )
-        command = f".venv/bin/python -m bench.dqn_goals --seeds {args.seeds} --jobs {args.jobs}"
         write_section("dqn_goals", body, command=command + chosen)
 
 

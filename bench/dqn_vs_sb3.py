@@ -10,7 +10,7 @@ buffer 50000, train_freq 4, gradient_steps -1, target_update_interval 250, explo
 the budget to 0.1, net_arch [256, 256]); rlpipe with lunarlander_box2d_dqn, which trains its whole
 budget here (eval.stop_at_goal=false). Writes its section of bench/results.md, the curves
 (dqn_vs_sb3.png: IQM and 95% interval of the validation return against frames and against
-training seconds) and the raw figures (dqn_vs_sb3.json).
+training seconds) and the runs' summaries (bench/records/dqn_vs_sb3.json).
 
     .venv/bin/python -m bench.dqn_vs_sb3 [--seeds 5] [--budgets 100000 300000]
 """
@@ -18,11 +18,11 @@ training seconds) and the raw figures (dqn_vs_sb3.json).
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 
+from bench import records
 from bench.common import (
     RUN_INPUTS,
     RunStore,
@@ -37,8 +37,12 @@ GOAL = 200.0
 HERE = Path(__file__).parent
 
 
+def rlpipe_overrides(frames: int) -> list[str]:
+    return [f"collector.total_frames={frames}", "eval.stop_at_goal=false"]
+
+
 def run_rlpipe(seed: int, frames: int) -> dict:
-    extra = (f"collector.total_frames={frames}", "eval.stop_at_goal=false")
+    extra = tuple(rlpipe_overrides(frames))
     return run_experiment(EXPERIMENT, seed, ("eval.video_episodes=0", *extra))
 
 
@@ -194,14 +198,11 @@ def main() -> None:
     for key in sorted(stored, key=runs_of.get):  # each (budget, library) in seed order
         seed, budget, library = runs_of[key]
         results.setdefault((budget, list(LIBRARIES)[library]), []).append(stored[key])
-    (HERE / "dqn_vs_sb3.json").write_text(
-        json.dumps({f"{b} {lib}": runs for (b, lib), runs in results.items()}, indent=1)
-    )
     table, lines, figures = tables(results)
     plot(results, HERE / "dqn_vs_sb3.png")
-    records = [s for runs in results.values() for s in runs]
-    loads = [s[k] for s in records for k in ("load/before", "load/after") if k in s]
-    pinned = all(len(s.get("cpus", ())) == 1 for s in records)
+    every = [s for runs in results.values() for s in runs]
+    loads = [s[k] for s in every for k in ("load/before", "load/after") if k in s]
+    pinned = all(len(s.get("cpus", ())) == 1 for s in every)
     body = "\n\n".join(
         [
             f"{args.seeds} seeds per library and budget, interleaved seed by seed, "
@@ -220,7 +221,7 @@ def main() -> None:
             "of other code redoes them).",
             table,
             "\n".join(lines),
-            "Goals (issue 18):\n\n" + "\n".join(goals(figures, args.budgets)),
+            "Goals:\n\n" + "\n".join(goals(figures, args.budgets)),
             "![curves](dqn_vs_sb3.png)",
         ]
     )
@@ -229,6 +230,16 @@ def main() -> None:
         command = ".venv/bin/python -m bench.dqn_vs_sb3 --seeds {} --budgets {}".format(
             args.seeds, " ".join(map(str, args.budgets))
         )
+        groups = [
+            records.group(
+                "lunarlander_box2d_dqn" if library == "rlpipe" else "sb3_dqn_rl_zoo",
+                runs,
+                {"return": 200.0} if library == "rlpipe" else {},
+                rlpipe_overrides(budget) if library == "rlpipe" else [f"total_timesteps={budget}"],
+            )
+            for (budget, library), runs in results.items()
+        ]
+        records.write("dqn_vs_sb3", command, groups)
         write_section("dqn_vs_sb3", body, command=command)
 
 

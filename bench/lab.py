@@ -1,5 +1,6 @@
-"""The lecture's lab (../shared/seeds/000): its DQN settings on Gymnasium's Box2D LunarLander-v3
-(`lunarlander_box2d_ng_lab`) and on rlpipe's MuJoCo lander (`lander_ng_lab`), 5 seeds each.
+"""The lecture's lab ("Deep Q-Learning - Lunar Lander"): its DQN settings on Gymnasium's Box2D
+LunarLander-v3 (`lunarlander_box2d_ng_lab`) and on rlpipe's MuJoCo lander (`lander_ng_lab`), 5 seeds
+each.
 "Solved" is the lab's own criterion, the last 100 training episodes averaging >= 200, checked at
 every episode's end (solved/episodes: the episode it happened at); the course's public lab
 reports 534 episodes. The policy at that point is then confirmed on 1000 held-out episodes and
@@ -14,6 +15,7 @@ import argparse
 import os
 import statistics
 
+from bench import records
 from bench.common import (
     RunStore,
     add_fresh_option,
@@ -26,6 +28,10 @@ from bench.common import (
 LAB_EPISODES = 534
 """Episodes to solve in the course's public lab."""
 EXPERIMENTS = ("lunarlander_box2d_ng_lab", "lander_ng_lab")
+
+
+GOAL = {"solved": True, "text": "the lab's criterion (last 100 training episodes >= 200)"}
+"""The goal of both presets, as the record says it."""
 
 
 def main() -> None:
@@ -113,6 +119,11 @@ def main() -> None:
     if not args.no_write:
         names = "" if section == "lab" else " --experiments " + " ".join(args.experiments)
         command = f".venv/bin/python -m bench.lab --seeds {args.seeds}{names}"
+        groups = [
+            records.group(n, [results[n, seed] for seed in range(args.seeds)], GOAL)
+            for n in args.experiments
+        ]
+        records.write(section, command, groups)
         write_section(section, body, command=command)
 
 

@@ -24,21 +24,21 @@ load falls on all alike; the 1-minute load average before / after each run is in
     .venv/bin/python -m bench.pg_learning [--seeds 5] [--experiments NAME ...] [--with-a2c]
         [--with-continuous] [--override NAME:KEY=VALUE ...] [--section NAME] [--no-write]
 
-Writes its section (policy_gradients, or ``--section``'s) of bench/results.md and the runs'
-summaries to bench/pg_learning.json (or NAME.json).
+Writes the runs' summaries into bench/records/SECTION.json (SECTION: policy_gradients, or
+``--section``'s; the experiments it ran replace theirs, the others stay) and the section of
+bench/results.md from that record.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import shlex
 import sys
 import time
-from pathlib import Path
 
+from bench import records
 from bench.common import (
     RunStore,
     add_fresh_option,
@@ -83,14 +83,14 @@ def parse_args() -> argparse.Namespace:
     parser.add_argument(
         "--no-write",
         action="store_true",
-        help="print the section; leave results.md and pg_learning.json as they are",
+        help="print the section; leave results.md and the record as they are",
     )
     parser.add_argument(
         "--section",
         default="policy_gradients",
         metavar="NAME",
         help="the results.md section to write (default policy_gradients; another name keeps "
-        "that one, e.g. a study of one preset's variants) and NAME.json beside it",
+        "that one, e.g. a study of one preset's variants) and its record",
     )
     add_fresh_option(parser, "pg_learning")
     args = parser.parse_args()
@@ -108,21 +108,11 @@ def timed(experiment: str, seed: int, extra: list[str]) -> dict:
     summary = run_experiment(experiment, seed, ("eval.video_episodes=0", *extra))
     summary["bench/wall_s"] = time.perf_counter() - start
     summary["bench/load"] = (before, os.getloadavg()[0])
+    summary["seed"] = seed
     return summary
 
 
-def target(summary: dict, goal: dict) -> float:
-    """The mean return the goal asks for (walker: a fraction of policy iteration's)."""
-    if "fraction" in goal:
-        return goal["fraction"] * summary["reference/policy_iteration_return"]
-    return goal["return"]
-
-
-def meets(summary: dict, goal: dict) -> bool:
-    """Whether the delivered policy meets the goal on the test episodes."""
-    if summary["eval/mean_return"] < target(summary, goal):
-        return False
-    return "success" not in goal or summary.get("eval/success_rate", 0.0) >= goal["success"]
+meets = records.meets
 
 
 def wanted(goal: dict) -> str:
@@ -249,18 +239,19 @@ def main() -> None:
             " An override changed a run's goal: it confirmed that goal, the verdicts are the "
             "preset's."
         )
-    for name in names:
-        lines += section(name, runs[name])
+    groups = [records.group(name, runs[name], GOALS[name], extra[name]) for name in names]
+    command = shlex.join([".venv/bin/python", "-m", "bench.pg_learning", *sys.argv[1:]])
+    if not args.no_write:  # the section shows every experiment its record holds
+        groups = records.write(args.section, command, groups)["groups"]
+    for group in sorted(groups, key=lambda g: list(GOALS).index(g["experiment"])):
+        lines += section(group["experiment"], group["runs"])
+        if "measured" in group:
+            lines[-1:-1] = [
+                f"- Measured {group['measured']} (git {group['revision']}), `{group['command']}`"
+            ]
     body = "\n".join(lines)
     print(body)
     if not args.no_write:
-        kept = {
-            name: [{k: v for k, v in s.items() if k != "rows"} for s in summaries]
-            for name, summaries in runs.items()
-        }
-        raw = "pg_learning" if args.section == "policy_gradients" else args.section
-        Path(__file__).with_name(f"{raw}.json").write_text(json.dumps(kept, indent=1))
-        command = shlex.join([".venv/bin/python", "-m", "bench.pg_learning", *sys.argv[1:]])
         write_section(args.section, body, command=command)
 
 

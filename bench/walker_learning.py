@@ -1,4 +1,4 @@
-"""The MuJoCo walker's learning goals (issue 21), measured under rlpipe's evaluation protocol:
+"""The MuJoCo walker's learning goals, measured under rlpipe's evaluation protocol:
 policy iteration on the 16-state model estimated from the physics, REINFORCE from the state
 index, PPO on the joints with the 4 discrete actions and with continuous joint targets.
 
@@ -32,6 +32,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from bench import records
 from bench.common import add_override_option, parse_overrides, train_command, write_section
 
 EXPERIMENTS = (
@@ -40,7 +41,11 @@ EXPERIMENTS = (
     "walker_mujoco_ppo",
     "walker_mujoco_ppo_continuous",
 )
-PI = EXPERIMENTS[0]
+PI, CONTINUOUS = EXPERIMENTS[0], EXPERIMENTS[3]
+GOALS = {
+    "walker_mujoco_reinforce": {"fraction": 0.95},
+    CONTINUOUS: {"text": "walks faster than every discrete gait on the same episodes"},
+}
 QUIET = ("eval.video_episodes=0",)
 
 
@@ -116,13 +121,29 @@ def main() -> None:
                 print(f"[walker_learning] {name} seed {seed}: {seconds:.0f} s", flush=True)
     wall = time.perf_counter() - start
     body = report(runs, extra, wall)
-    kept = {name: [{k: v for k, v in r.items() if not k.startswith("result/")} for r in rs]
-            for name, rs in runs.items()}  # fmt: skip
-    Path(__file__).with_name("walker_learning.json").write_text(json.dumps(kept, indent=1))
     print(body)
     if not args.no_write:
         command = " ".join([".venv/bin/python -m bench.walker_learning", *sys.argv[1:]])
+        records.write("walker_learning", command, record_groups(runs, extra))
         write_section("walker_learning", body, command=command)
+
+
+def record_groups(runs: dict[str, list[dict]], extra: dict[str, list[str]]) -> list[dict]:
+    """The runs as record groups; continuous PPO's goal (faster than every discrete gait on
+    any seed, the lecture's included) is judged here, per run, as ``bench/meets``."""
+    discrete = [r["walk/mean_speed"] for n, rs in runs.items() if n != CONTINUOUS for r in rs]
+    discrete += [r["lecture_walk/mean_speed"] for r in runs.get(PI, [])]
+    groups = []
+    for name, rs in runs.items():
+        rs = [{k: v for k, v in r.items() if not k.startswith("result/")} for r in rs]
+        goal = GOALS.get(name, {})
+        if name == CONTINUOUS:
+            rs = [
+                r | {"bench/meets": bool(discrete) and r["walk/mean_speed"] > max(discrete)}
+                for r in rs
+            ]
+        groups.append(records.group(name, rs, goal, extra.get(name, [])))
+    return groups
 
 
 if __name__ == "__main__":
