@@ -1,12 +1,18 @@
 # Two commands set everything up on a fresh machine: `make train` and `make test`.
 # Each first checks the system libraries (scripts/system_deps.sh: OSMesa for off-screen MuJoCo
 # rendering, installed with apt-get where it can be), then builds .venv on first use: torch
-# 2.13.0 (CPU build) first, then rlpipe with its extras.
+# 2.13.0 first, then rlpipe with its extras.
+# torch comes from pip's configured index unless TORCH_INDEX_URL names another, e.g.
+#   make train TORCH_INDEX_URL=https://download.pytorch.org/whl/cpu    (the CPU build, ~200 MB)
+# PyPI's default Linux wheel of torch is the CUDA build (several GB); the install says which
+# build it got.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 comma  := ,
 EXTRAS ?= dev
+TORCH_VERSION ?= 2.13.0
+TORCH_INDEX_URL ?=
 # pytest-xdist workers for `make test` (auto: one per core); tests are scheduled one by one,
 # heaviest first, those sharing a module fixture as a group (tests/conftest.py)
 TEST_JOBS ?= auto
@@ -23,7 +29,11 @@ system:
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet torch==2.13.0
+	$(BIN)/python -m pip install --quiet torch==$(TORCH_VERSION) \
+		$(if $(TORCH_INDEX_URL),--index-url $(TORCH_INDEX_URL))
+	@$(BIN)/python -c "import torch; cuda = torch.version.cuda; \
+		print('torch', torch.__version__, 'installed:', f'the CUDA {cuda} build' if cuda \
+		else 'the CPU build')"
 	$(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	touch $@
 

@@ -1,4 +1,4 @@
-"""Gymnasium's own heuristic on Gymnasium's Box2D lander and on rlpipe's MuJoCo one (issue 19).
+"""Gymnasium's own heuristic on Gymnasium's Box2D lander and on rlpipe's MuJoCo one.
 
 ``.venv/bin/python -m bench.heuristic_parity [--seeds N] [--first-seed S]`` flies
 ``gymnasium.envs.box2d.lunar_lander.heuristic``, unmodified, on ``LunarLander-v3`` and on

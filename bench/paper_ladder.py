@@ -1,4 +1,4 @@
-"""The student paper's direct landing (../shared/seeds/001), from its own agent to rlpipe's tuned
+"""The student paper's direct landing, from its own agent to rlpipe's tuned
 one, one change at a time, each rung over 5 seeds under the evaluation protocol: the delivered
 policy's success on 1000 test episodes (Wilson 95% interval per seed; IQM with rliable's
 stratified bootstrap interval across seeds), and the share of successful training episodes

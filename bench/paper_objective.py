@@ -1,10 +1,10 @@
 """What the paper's objective prefers under each reading: the discounted return from the start
 of three scripted ways to fly the direct landing, with the paper's delta rewards.
 
-The paper's agent (gamma 0.9, the delta of rewards, ../shared/seeds/001) learns whatever its
+The paper's agent (gamma 0.9, the delta of rewards) learns whatever its
 discounted return ranks first. If hovering in place out-scores a soft landing from the start,
 a learner that fits Q well hovers, and the task as read is one the agent cannot be expected to
-land (issue 19: +1.43 for hovering against -0.72 for a scripted landing at rlpipe's default
+land (measured before: +1.43 for hovering against -0.72 for a scripted landing at rlpipe's default
 readings). This bench measures that ranking for each reading of what the paper leaves open
 (configs/tune/paper_direct_landing.yaml's axes, one at a time from the default), so that a search
 over the readings (`rlpipe tune experiment=paper_direct_landing`) can start where the objective

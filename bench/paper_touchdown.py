@@ -4,7 +4,7 @@
 (one batched ``LanderBatch``, seed 2024) under the task's scripted controller, uniformly random
 actions and each constant action, and writes its section of bench/results.md: the success rate
 with its Wilson 95 % interval, and the median impact speed (|vy| just before the first contact)
-of the successes and of the failed touchdowns. Issue 19: before touchdowns were judged at the
+of the successes and of the failed touchdowns. Before, touchdowns were judged at the
 first contact, holding a turn "landed" about 4 % of episodes by crash-bounces; no policy that
 does not brake should land now.
 """

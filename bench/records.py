@@ -55,7 +55,7 @@ summary needs only the final figures)."""
 
 
 def path(section: str) -> Path:
-    return FOLDER / f"{section}.json"
+    return FOLDER / f"{section}.json"  # FOLDER read at each call (a test may point it elsewhere)
 
 
 def group(experiment: str, runs: list[dict], goal: dict | None = None, overrides=()) -> dict:
@@ -129,8 +129,8 @@ def read(section_path: Path) -> dict:
     return record
 
 
-def read_all(folder: Path = FOLDER) -> list[dict]:
-    return [read(p) for p in sorted(folder.glob("*.json"))]
+def read_all(folder: Path | None = None) -> list[dict]:
+    return [read(p) for p in sorted((folder or FOLDER).glob("*.json"))]
 
 
 # ---- goals ----------------------------------------------------------------------------------

@@ -11,6 +11,7 @@ table into README.md and atop bench/results.md, between their "results" marks.
 from __future__ import annotations
 
 import argparse
+import functools
 import re
 import statistics
 import sys
@@ -25,7 +26,6 @@ BEGIN, END = "<!-- begin results (python -m bench.summary) -->", "<!-- end resul
 
 GLANCE = {  # preset -> section (and the overrides of the runs it shows, if any)
     "lander_dqn": "dqn_goals",
-    "lander_pqn": "dqn_goals",
     "lunarlander_box2d_dqn": (
         "dqn_vs_sb3",
         "collector.total_frames=300000",
@@ -71,7 +71,8 @@ def _short_machine(text: str) -> str:
     return cpu
 
 
-def _iqm(values: list[float], percent: bool) -> str:
+@functools.cache
+def _iqm(values: tuple[float, ...], percent: bool) -> str:
     from rlpipe.analysis.seeds import iqm_interval
 
     point, low, high = iqm_interval(values)
@@ -94,10 +95,10 @@ def row(experiment: str, found: dict | None, prefix: str) -> list[str]:
     goal, runs = group["goal"], group["runs"]
     met = sum(records.meets(run, goal) for run in runs)
     if "success" in goal and all("eval/success_rate" in r for r in runs):
-        figure = _iqm([r["eval/success_rate"] for r in runs], percent=True) + " landed, "
+        figure = _iqm(tuple(r["eval/success_rate"] for r in runs), percent=True) + " landed, "
     else:
         figure = ""
-    figure += "return " + _iqm([r["eval/mean_return"] for r in runs], percent=False)
+    figure += "return " + _iqm(tuple(r["eval/mean_return"] for r in runs), percent=False)
     walls = [w for w in map(records.wall_seconds, runs) if w is not None]
     median = statistics.median(walls) / 60 if walls else None
     in_time = "minutes" not in goal or (median is not None and median <= goal["minutes"])
@@ -115,9 +116,9 @@ def row(experiment: str, found: dict | None, prefix: str) -> list[str]:
     ]
 
 
-def table(prefix: str, folder: Path = records.FOLDER) -> str:
+def table(prefix: str, folder: Path | None = None) -> str:
     found: dict[str, tuple[dict, dict]] = {}
-    for record in records.read_all(folder):
+    for record in records.read_all(folder or records.FOLDER):
         for group in record["groups"]:
             experiment = group["experiment"]
             if experiment in GLANCE and _where(experiment) == (
@@ -132,7 +133,7 @@ def table(prefix: str, folder: Path = records.FOLDER) -> str:
     return "\n".join(lines)
 
 
-def block(prefix: str, folder: Path = records.FOLDER) -> str:
+def block(prefix: str, folder: Path | None = None) -> str:
     return f"{BEGIN}\n{table(prefix, folder)}\n{END}"
 
 
@@ -161,8 +162,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.check:
         for p in stale:
             print(
-                f"bench.summary: {p.relative_to(ROOT)} differs from the records; "
-                "run `python -m bench.summary`",
+                f"bench.summary: {p.name} differs from the records; run `python -m bench.summary`",
                 file=sys.stderr,
             )
         return 1 if stale else 0
@@ -170,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
         tmp = p.with_suffix(p.suffix + ".tmp")
         tmp.write_text(new[p])
         tmp.replace(p)
-        print(f"bench.summary: wrote {p.relative_to(ROOT)}")
+        print(f"bench.summary: wrote {p}")
     return 0
 
 

@@ -1,4 +1,4 @@
-"""The 16-state Cartoon Walker of the lecture's lab (../shared/seeds/002_*.txt).
+"""The 16-state Cartoon Walker of the course slides "Reinforcement learning".
 
 State s = 4 * L + R, where R is the right (white) leg and L the left (grey) leg, each in one of
 four positions; the walker faces right (forward = to the right)::

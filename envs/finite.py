@@ -4,7 +4,7 @@ The same arrays drive dynamic programming (``rlpipe.tabular``) and the simulator
 (``FiniteEnv`` for TorchRL, ``FiniteGymEnv`` for Gymnasium), so a solver and a learner see exactly
 one world.
 
-Conventions (the lecture's, see ../shared/seeds/000_*.txt):
+Conventions (those of the lecture notes "Reinforcement Learning Introduction"):
 
 - Acting in state s with action a moves to s' ~ P[s, a, :] and yields R[s, a, s'].
 - A terminal state yields its reward once and ends the episode: acting in a terminal state t

@@ -1,4 +1,5 @@
-"""The 4x4 grid world of Sutton and Barto's Example 4.1 (../shared/seeds/002_*.txt)."""
+"""The 4x4 grid world of Sutton and Barto's Example 4.1, as in the course slides
+"Reinforcement learning"."""
 
 from __future__ import annotations
 

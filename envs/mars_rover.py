@@ -1,4 +1,4 @@
-"""The 6-state Mars rover of the lecture (../shared/seeds/000_*.txt)."""
+"""The 6-state Mars rover of the lecture notes "Reinforcement Learning Introduction"."""
 
 from __future__ import annotations
 

@@ -31,3 +31,86 @@ def test_bench_script_help_prints_usage_and_runs_nothing(name, monkeypatch, caps
     assert done.value.code in (0, None), capsys.readouterr().err[-2000:]
     assert out.startswith("usage:") and "--help" in out
     assert results.read_bytes() == before
+
+
+def test_the_results_tables_are_those_the_records_give():
+    """README.md's and bench/results.md's results tables are what `bench.summary` writes from
+    bench/records/ (figures are generated, never copied by hand)."""
+    from bench import summary
+
+    assert summary.main(["--check"]) == 0
+
+
+def _run(seed, success, mean, wall_s=60.0, **more):
+    return {"seed": seed, "eval/success_rate": success, "eval/mean_return": mean,
+            "bench/wall_s": wall_s, **more}  # fmt: skip
+
+
+def test_a_record_merges_by_experiment_and_the_summary_judges_every_seed(tmp_path, monkeypatch):
+    from bench import records, summary
+
+    monkeypatch.setattr(records, "FOLDER", tmp_path)
+    goal = {"success": 0.97, "return": 250.0, "minutes": 4.0}
+    good = [_run(s, 0.99, 270.0) for s in range(3)]
+    records.write("dqn_goals", "cmd one", [records.group("lander_dqn", good, goal)])
+    records.write(
+        "dqn_goals",
+        "cmd two",
+        [records.group("paper_stable_control_tuned", [_run(0, 1.0, 90.0)], {"success": 0.97})],
+    )
+    stored = records.read(records.path("dqn_goals"))
+    assert [g["experiment"] for g in stored["groups"]] == [
+        "lander_dqn",
+        "paper_stable_control_tuned",
+    ]
+    assert [g["command"] for g in stored["groups"]] == ["cmd one", "cmd two"]
+
+    def glance(experiment):
+        line = next(x for x in summary.table("", tmp_path).splitlines() if f"`{experiment}`" in x)
+        return [cell.strip() for cell in line.strip("|").split("|")]
+
+    row = glance("lander_dqn")
+    assert row[2] == "3 of 3" and row[4] == "1.0 min" and row[-1] == "met"
+    # one seed below the bar: NOT met, and the seed count says so
+    bad = [*good[:2], _run(2, 0.95, 270.0)]
+    records.write("dqn_goals", "cmd three", [records.group("lander_dqn", bad, goal)])
+    row = glance("lander_dqn")
+    assert row[2] == "2 of 3" and row[-1] == "NOT met"
+    # every seed meets, but the median run is over the time goal: NOT met
+    slow = [_run(s, 0.99, 270.0, wall_s=300.0) for s in range(3)]
+    records.write("dqn_goals", "cmd four", [records.group("lander_dqn", slow, goal)])
+    row = glance("lander_dqn")
+    assert row[2] == "3 of 3" and row[4] == "5.0 min" and row[-1] == "NOT met"
+    assert glance("lander_ppo")[2] == "no record"
+
+
+def test_goal_kinds():
+    from bench.records import meets
+
+    assert meets({"eval/mean_return": 231.0, "reference/policy_iteration_return": 240.0},
+                 {"fraction": 0.95})  # fmt: skip
+    assert not meets({"eval/mean_return": 227.0, "reference/policy_iteration_return": 240.0},
+                     {"fraction": 0.95})  # fmt: skip
+    assert meets({"eval/mean_return": 150.0, "solved/episodes": 600}, {"solved": True})
+    assert not meets({"eval/mean_return": 150.0}, {"solved": True})
+    assert not meets({"eval/mean_return": 999.0, "bench/meets": False}, {"return": 1.0})
+
+
+def test_a_stale_table_or_a_broken_record_fails_the_check(tmp_path, monkeypatch, capsys):
+    from bench import summary
+
+    for name in ("README", "RESULTS"):
+        copy = tmp_path / f"{name}.md"
+        copy.write_text(getattr(summary, name).read_text())
+        monkeypatch.setattr(summary, name, copy)
+    assert summary.main(["--check"]) == 0
+    readme = summary.README.read_text()
+    summary.README.write_text(readme.replace(" met |", " met! |", 1))
+    assert summary.main(["--check"]) == 1
+    assert "README.md differs from the records" in capsys.readouterr().err
+    assert summary.main([]) == 0 and summary.main(["--check"]) == 0  # rewritten
+    monkeypatch.setattr(summary.records, "FOLDER", tmp_path / "records")
+    (tmp_path / "records").mkdir()
+    (tmp_path / "records" / "lab.json").write_text('{"format": 1}')
+    assert summary.main(["--check"]) == 2
+    assert "not a benchmark record" in capsys.readouterr().err

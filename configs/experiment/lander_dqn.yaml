@@ -11,7 +11,8 @@ algo:
   dueling: true
   # L2, not Huber: crashes and rests end episodes with -100 / +100, and Huber's gradient (at
   # most 1 per sample) fits those terminal values slowly; seed 1 plateaued at 72 % landed in
-  # 600k frames with Huber and met the goal at 340k with L2 (bench/results.md, dqn_goals).
+  # 600k frames with Huber and met the goal at 340k with L2 (a single-seed comparison, made
+  # while the preset was tuned; no benchmark section holds it).
   loss: l2
   gamma: 0.99
   lr: 5.0e-4
@@ -36,7 +37,7 @@ eval:
   episodes: 100
   num_envs: 100
   every_frames: 20000
-  # issue 18's bar: at 200 / 95% the runs stopped with policies that test at 95-97 %
+  # the bar: at 200 / 95% the runs stopped with policies that test at 95-97 %
   goal_return: 250.0
   goal_success_rate: 0.97
   stop_at_goal: true

@@ -1,4 +1,4 @@
-# Search space of `rlpipe tune experiment=paper_direct_landing` (issue 19): what the paper leaves
+# Search space of `rlpipe tune experiment=paper_direct_landing` : what the paper leaves
 # open about its direct-landing task (docs/paper_readings.md, rows 1-4, 7-11 and 17), never its
 # algorithm ({6,4,6} network, Adadelta, gamma 0.9, delta rewards and the episode stacks stay as
 # published). Left out on purpose: the success test's readings (rows 5, 6, 13: heading_test,

@@ -1,4 +1,5 @@
-"""What the student paper's two tasks share (../shared/seeds/001): scene, actions, inputs.
+"""What the student paper's two tasks share ("Learning Control Policies of Lunar Lander with
+Reinforced Signal"): scene, actions, inputs.
 
 The paper's lander lives in a 500 x 500 px scene with gravity 50 px/s^2, runs at 20 fps, turns
 at most 10 deg/s and accelerates at most 100 px/s^2, with six actions (neutral, accelerate, left,

@@ -1,10 +1,11 @@
 """What the student paper leaves open, each as a named task option (docs/paper_readings.md).
 
-The paper (../shared/seeds/001) gives its scene, gravity, frame rate, limits, reward functions and
-success test in a few sentences; wherever those sentences admit more than one simulator, the
-paper's tasks take an option whose default is rlpipe's reading, so that a run states its reading
-in its config and another reading is one override away. This module holds the options' names,
-allowed values and checks and the tests they select; :mod:`.paper` applies them.
+The paper ("Learning Control Policies of Lunar Lander with Reinforced Signal") gives its scene,
+gravity, frame rate, limits, reward functions and success test in a few sentences; wherever
+those sentences admit more than one simulator, the paper's tasks take an option whose default
+is rlpipe's reading, so that a run states its reading in its config and another reading is one
+override away. This module holds the options' names, allowed values and checks and the tests
+they select; :mod:`.paper` applies them.
 """
 
 from __future__ import annotations
