@@ -49,8 +49,15 @@ def git_revision() -> str:
         return "unknown"
 
 
+ARCHIVE = "# Archive"
+"""The heading under which results.md keeps sections that no record holds (figures of older code
+or written by hand), each with its date; a rerun writes a fresh section above it and drops the
+archived one."""
+
+
 def write_section(name: str, body: str, command: str) -> None:
-    """Replace (or append) the section ``name`` of results.md with ``body``.
+    """Replace (or add, above the archive) the section ``name`` of results.md with ``body``; an
+    archived section of that name is dropped.
 
     The section records the machine, the date, the git revision and the command that reruns it.
     """
@@ -61,10 +68,21 @@ def write_section(name: str, body: str, command: str) -> None:
         f"{body.strip()}\n<!-- end {name} -->\n"
     )
     text = RESULTS.read_text() if RESULTS.exists() else HEADER
+    archived = re.compile(
+        rf"<!-- begin archive:{re.escape(name)} -->.*?<!-- end archive:{re.escape(name)} -->\n\n?",
+        re.S,
+    )
+    text = archived.sub("", text)
     pattern = re.compile(
         rf"<!-- begin {re.escape(name)} -->.*?<!-- end {re.escape(name)} -->\n", re.S
     )
-    text = pattern.sub(lambda _: section, text) if pattern.search(text) else text + "\n" + section
+    if pattern.search(text):
+        text = pattern.sub(lambda _: section, text)
+    elif f"\n{ARCHIVE}\n" in text:
+        head, tail = text.split(f"\n{ARCHIVE}\n", 1)
+        text = f"{head.rstrip()}\n\n{section}\n{ARCHIVE}\n{tail}"
+    else:
+        text = text + "\n" + section
     tmp = RESULTS.with_suffix(".md.tmp")
     tmp.write_text(text)
     tmp.replace(RESULTS)

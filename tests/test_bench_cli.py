@@ -114,3 +114,21 @@ def test_a_stale_table_or_a_broken_record_fails_the_check(tmp_path, monkeypatch,
     (tmp_path / "records" / "lab.json").write_text('{"format": 1}')
     assert summary.main(["--check"]) == 2
     assert "not a benchmark record" in capsys.readouterr().err
+
+
+def test_a_rerun_replaces_its_section_and_drops_its_archived_one(tmp_path, monkeypatch):
+    from bench import common
+
+    results = tmp_path / "results.md"
+    results.write_text(
+        common.HEADER + "\n<!-- begin live -->\n## live\n\nold\n<!-- end live -->\n\n"
+        f"{common.ARCHIVE}\n\n<!-- begin archive:gone -->\n## gone\n\nolder\n"
+        "<!-- end archive:gone -->\n"
+    )
+    monkeypatch.setattr(common, "RESULTS", results)
+    common.write_section("live", "new", command="cmd")
+    common.write_section("gone", "fresh", command="cmd")
+    text = results.read_text()
+    assert "old\n" not in text and "older" not in text and "archive:gone" not in text
+    live, gone, archive = (text.index(s) for s in ("## live", "## gone", common.ARCHIVE))
+    assert live < gone < archive  # the fresh section above the archive
