@@ -135,6 +135,7 @@ def _run_options(command: str, args: list[str]) -> tuple[str, dict[str, int | st
             f"rlpipe {command} needs a run folder first; allowed: rlpipe {command} RUN_DIR {usage}"
         )
     from rlpipe.run.checkpoint import CHOICES
+    from rlpipe.run.shipped import resolve
 
     options: dict[str, int | str] = {}
     for item in _overrides(args[1:]):
@@ -155,7 +156,7 @@ def _run_options(command: str, args: list[str]) -> tuple[str, dict[str, int | st
             options[key] = int(value) if kind.startswith("int") else value
             continue
         raise RlpipeError(f"{key}={value!r} is not allowed; allowed: {what}")
-    return args[0], options
+    return resolve(args[0]), options
 
 
 def _eval(args: list[str]) -> int:
@@ -219,7 +220,9 @@ def _report(args: list[str]) -> int:
             "rlpipe report needs a run folder; allowed: rlpipe report RUN_DIR [RUN_DIR ...] "
             "[out=FOLDER] [episodes=N]"
         )
-    print(f"report: {write_report(folders, **options)}")
+    from rlpipe.run.shipped import resolve
+
+    print(f"report: {write_report([resolve(f) for f in folders], **options)}")
     return 0
 
 
@@ -244,6 +247,11 @@ def _list() -> int:
     print("env factories (env.name):  " + ", ".join(ENVS))
     print("Gymnasium ids: " + ", ".join(sorted(i for i in gym.registry if i.startswith("rlpipe/"))))
     print("algorithms (algo=NAME):    " + ", ".join(ALGOS))
+    from rlpipe.run.shipped import names
+
+    shipped = names()
+    if shipped:
+        print("trained policies (rlpipe eval|record|play|export NAME): " + ", ".join(shipped))
     return 0
 
 

@@ -302,8 +302,8 @@ class CollectorConfig(Schema):
     """Frames collected with uniformly random actions before learning starts."""
     workers: int = opt(1, ge(1))
     """Collection processes (or Ray actors), each stepping its own batched env of env.num_envs
-    worlds on its own seed stream (SeedSequence(seed, "train", i)); 1: one Collector inside the learner's
-    process (deterministic for a seed). DQN only."""
+    worlds on its own seed stream (SeedSequence(seed, "train", i)); 1: one Collector inside the
+    learner's process (deterministic for a seed). DQN only."""
     sync: bool = True
     """workers > 1: true, each batch holds frames_per_batch / workers frames of every worker
     (TorchRL's MultiSyncCollector); false, each batch is one worker's frames_per_batch, first

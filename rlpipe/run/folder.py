@@ -80,9 +80,12 @@ class RunFolder:
         """An existing run folder; a clear error if it is missing or is not one."""
         run = cls(path)
         if not run.path.is_dir():
+            from .shipped import names
+
+            shipped = f", or a shipped policy: {', '.join(names())}" if names() else ""
             raise RlpipeError(
                 f"run folder {str(path)!r} does not exist; allowed: a folder "
-                "written by `rlpipe train`"
+                f"written by `rlpipe train`{shipped}"
             )
         for needed in (run.config, run.meta_path):
             if not needed.is_file():
