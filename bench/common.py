@@ -86,6 +86,29 @@ def write_section(name: str, body: str, command: str) -> None:
     tmp = RESULTS.with_suffix(".md.tmp")
     tmp.write_text(text)
     tmp.replace(RESULTS)
+    from bench import records
+
+    records.write_tables(name, command, markdown_tables(body))
+
+
+def markdown_tables(body: str) -> list[dict]:
+    """Every table of a section's markdown as {"header": [...], "rows": [[...], ...]} (cells as
+    the section prints them)."""
+
+    def cells(line: str) -> list[str]:
+        return [c.strip() for c in line.strip().strip("|").split("|")]
+
+    tables, lines = [], body.splitlines()
+    for i, line in enumerate(lines):
+        starts = line.startswith("|") and i + 1 < len(lines) and lines[i + 1].startswith("|---")
+        if starts and (i == 0 or not lines[i - 1].startswith("|")):
+            rows = []
+            for row in lines[i + 2 :]:
+                if not row.startswith("|"):
+                    break
+                rows.append(cells(row))
+            tables.append({"header": cells(line), "rows": rows})
+    return tables
 
 
 def markdown_table(header: list[str], rows: list[list[object]]) -> str:

@@ -31,6 +31,11 @@ plus what the benchmark measured around it: ``seed``, ``bench/wall_s`` (the `rlp
 command, start to end), ``bench/load`` (1-minute load average before and after) and, where the
 goal is not one of the keys below, ``bench/meets`` (the benchmark's own verdict for that run).
 
+Every section's record also holds ``tables``: each markdown table of its results.md section as
+``{"header": [...], "rows": [[...]]}`` (bench.common.write_section writes them), so that a
+benchmark whose figures are not preset runs (env speed, the learner, soak, scaling) keeps them
+as JSON as well.
+
 A goal holds any of: ``return`` (test mean return >=), ``fraction`` (test mean return >= this
 fraction of ``reference/policy_iteration_return``), ``success`` (test success rate >=),
 ``solved`` (the preset's training criterion was met: ``solved/episodes`` or ``goal/frames``),
@@ -86,20 +91,42 @@ def write(section: str, command: str, groups: list[dict]) -> dict:
         "command": command,
     }
     target = path(section)
-    old = read(target)["groups"] if target.exists() else []
+    stored = read(target) if target.exists() else {"groups": []}
     new = [{**g, **meta} for g in groups]
     keys = {_key(g) for g in new}
     record = {
         "format": FORMAT,
         "section": section,
         **meta,
-        "groups": [g for g in old if _key(g) not in keys] + new,
+        "groups": [g for g in stored["groups"] if _key(g) not in keys] + new,
     }
+    if "tables" in stored:  # the section's tables, until write_section rewrites them
+        record["tables"] = stored["tables"]
     FOLDER.mkdir(exist_ok=True)
     tmp = target.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(record, indent=1) + "\n")
     os.replace(tmp, target)
     return record
+
+
+def write_tables(section: str, command: str, tables: list[dict]) -> None:
+    """The tables of a results.md section as its record's ``tables`` (so that a benchmark whose
+    figures are not runs of a preset keeps them as JSON too); the record's groups stay."""
+    target = path(section)
+    record = (
+        read(target) if target.exists() else {"format": FORMAT, "section": section, "groups": []}
+    )
+    record.update(
+        measured=_dt.datetime.now().strftime("%Y-%m-%d %H:%M"),
+        machine=machine(),
+        revision=git_revision(),
+        command=command,
+        tables=tables,
+    )
+    FOLDER.mkdir(exist_ok=True)
+    tmp = target.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(record, indent=1) + "\n")
+    os.replace(tmp, target)
 
 
 def _key(group: dict) -> tuple:

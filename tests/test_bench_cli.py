@@ -117,7 +117,7 @@ def test_a_stale_table_or_a_broken_record_fails_the_check(tmp_path, monkeypatch,
 
 
 def test_a_rerun_replaces_its_section_and_drops_its_archived_one(tmp_path, monkeypatch):
-    from bench import common
+    from bench import common, records
 
     results = tmp_path / "results.md"
     results.write_text(
@@ -126,9 +126,13 @@ def test_a_rerun_replaces_its_section_and_drops_its_archived_one(tmp_path, monke
         "<!-- end archive:gone -->\n"
     )
     monkeypatch.setattr(common, "RESULTS", results)
-    common.write_section("live", "new", command="cmd")
+    monkeypatch.setattr(records, "FOLDER", tmp_path / "records")
+    common.write_section("live", "new\n\n| a | b |\n|---|---|\n| 1 | 2 |\n", command="cmd")
     common.write_section("gone", "fresh", command="cmd")
     text = results.read_text()
     assert "old\n" not in text and "older" not in text and "archive:gone" not in text
     live, gone, archive = (text.index(s) for s in ("## live", "## gone", common.ARCHIVE))
     assert live < gone < archive  # the fresh section above the archive
+    stored = records.read(records.path("live"))  # its figures as JSON too
+    assert stored["tables"] == [{"header": ["a", "b"], "rows": [["1", "2"]]}]
+    assert stored["command"] == "cmd" and stored["groups"] == []
