@@ -347,3 +347,58 @@ def test_cuda_asked_for_without_a_gpu_is_one_line(in_tmp, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "no GPU" in err[0], err
     assert not (in_tmp / "run").exists()
+
+
+def _damages(text: bytes) -> dict[str, bytes]:
+    """The ways a file gets damaged: emptied, cut in half, overwritten with garbage bytes."""
+    return {"empty": b"", "truncated": text[: len(text) // 2], "garbage": b"\xff\xfe\x00\x9c" * 64}
+
+
+WRONG_TYPES = {
+    "config.yaml": b"- just\n- a list\n",
+    "run.json": b'{"experiment": 5, "overrides": "x", "choices": []}',
+    "summary.json": b'{"eval/mean_return": "high"}',
+    "metrics.csv": b"step,eval/mean_return\n1,2,3,4\n",
+}
+VERBS = {
+    "eval": lambda run: ("eval", str(run), "episodes=2", "video=0"),
+    "report": lambda run: ("report", str(run)),
+    "export": lambda run: ("export", str(run), "format=torchscript"),
+    "record": lambda run: ("record", str(run), "episodes=1"),
+    "resume": lambda run: ("train", f"resume={run}", "collector.total_frames=1536"),
+}
+
+
+def test_every_verb_on_every_damaged_file_is_one_line_or_a_result(finished, tmp_path):
+    """The corruption matrix: each file a run folder holds, damaged each way, under each verb
+    that reads the folder: exit 2 with one line (no traceback), or exit 0."""
+    pristine = finished / "dqn"
+    files = ["config.yaml", "run.json", "metrics.csv", "summary.json"]
+    failures = []
+    for name in [*files, "checkpoint"]:
+        if name == "checkpoint":
+            target = checkpoint.latest(pristine / "checkpoints")
+            damages = _damages(target.read_bytes())
+        else:
+            damages = _damages((pristine / name).read_bytes()) | {"wrong types": WRONG_TYPES[name]}
+        for damage, content in damages.items():
+            for verb, args in VERBS.items():
+                run = tmp_path / f"{name}-{damage}-{verb}".replace(" ", "_")
+                shutil.copytree(pristine, run)
+                if name == "checkpoint":
+                    for path in (run / "checkpoints").iterdir():
+                        path.write_bytes(content)
+                else:
+                    (run / name).write_bytes(content)
+                err = io.StringIO()
+                try:
+                    with redirect_stderr(err):
+                        code = cli(*args(run))
+                except BaseException as exc:  # noqa: BLE001 - a traceback is what this looks for
+                    failures.append(f"{name} {damage} {verb}: raised {exc!r:.200}")
+                    continue
+                lines = err.getvalue().strip().splitlines()
+                if code == 0 or (code == 2 and len(lines) == 1 and "Traceback" not in lines[0]):
+                    continue
+                failures.append(f"{name} {damage} {verb}: exit {code}, stderr {lines[-3:]}")
+    assert not failures, "\n".join(failures)

@@ -94,7 +94,28 @@ class RunFolder:
                     "folder written by `rlpipe train`"
                 )
         run.meta()
+        run.read_config()
         return run
+
+    def read_config(self) -> dict[str, Any]:
+        """config.yaml, checked: a mapping of the config's sections. (A resumed or evaluated
+        run recomposes its config from run.json; a damaged config.yaml still stops it, with one
+        line, rather than being ignored.)"""
+        import yaml
+
+        try:
+            data = yaml.safe_load(self.config.read_text())
+        except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
+            why = getattr(err, "problem", None) or type(err).__name__
+            data, problem = None, f"not valid YAML ({why})"
+        else:
+            problem = "not a mapping of the config's sections"
+        if not isinstance(data, dict) or not {"env", "algo", "eval"} <= set(data):
+            raise RlpipeError(
+                f"run folder {str(self.path)!r}: config.yaml is corrupt ({problem}); allowed: "
+                "the config.yaml `rlpipe train` writes"
+            )
+        return data
 
     def meta(self) -> dict[str, Any]:
         return read_json_object(self.meta_path)

@@ -9,7 +9,6 @@ its W&B offline files, read by wandb's own reader.
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import subprocess
@@ -25,6 +24,7 @@ from rlpipe.config import RlpipeError
 
 from .folder import RunFolder
 from .session import compose_resume
+from .tracking import read_metrics_rows
 
 RUN_FOLDER_HINT = "a run or sweep folder written by `rlpipe train`"
 
@@ -122,30 +122,12 @@ def read_metrics(run_dir: Path) -> tuple[dict[str, np.ndarray], str]:
     """The run's metrics as columns, from metrics.csv or else from its W&B offline files."""
     csv_path = RunFolder(run_dir).metrics
     if csv_path.is_file():
-        try:
-            with open(csv_path, newline="") as handle:
-                reader = csv.DictReader(handle)
-                rows = list(reader)
-                header = reader.fieldnames or []
-        except (UnicodeDecodeError, csv.Error) as err:
-            raise _corrupt_metrics(csv_path, f"not a CSV file: {err}") from None
-        if rows and "step" not in header:
-            raise _corrupt_metrics(csv_path, "no step column")
-        columns = _columns(rows)
-        if not np.isfinite(columns["step"]).all():
-            raise _corrupt_metrics(csv_path, "a step that is not a number")
-        return _with_final_evaluation(columns), "metrics.csv"
+        _, rows = read_metrics_rows(csv_path)
+        return _with_final_evaluation(_columns(rows)), "metrics.csv"
     offline = sorted((run_dir / "wandb").glob("offline-run-*"))
     if offline:
         return _with_final_evaluation(_columns(wandb_history(offline[-1]))), "wandb"
     return {"step": np.zeros(0)}, "none"
-
-
-def _corrupt_metrics(path: Path, why: str) -> RlpipeError:
-    return RlpipeError(
-        f"run folder {str(path.parent)!r}: metrics.csv is corrupt ({why}); allowed: the "
-        "metrics.csv `rlpipe train` writes (without one, the curves come from the W&B files)"
-    )
 
 
 def _with_final_evaluation(columns: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

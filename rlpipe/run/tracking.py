@@ -16,10 +16,40 @@ from typing import Any
 
 from tqdm import tqdm
 
-from rlpipe.config import LoggerConfig
+from rlpipe.config import LoggerConfig, RlpipeError
 
 from .fileio import atomic_open, unwritable
 from .folder import RunFolder
+
+
+def corrupt_metrics(path, why: str) -> RlpipeError:
+    return RlpipeError(
+        f"run folder {str(path.parent)!r}: metrics.csv is corrupt ({why}); allowed: the "
+        "metrics.csv `rlpipe train` writes (without one, the curves come from the W&B files)"
+    )
+
+
+def read_metrics_rows(path) -> tuple[list[str], list[dict[str, Any]]]:
+    """metrics.csv's header and rows, checked: readable text, a step column, as many fields per
+    row as the header names, and a number in every step."""
+    try:
+        with open(path, newline="") as handle:
+            reader = csv.DictReader(handle)
+            rows = list(reader)
+            header = list(reader.fieldnames or [])
+    except (UnicodeDecodeError, csv.Error) as err:
+        raise corrupt_metrics(path, f"not a CSV file: {err}") from None
+    if rows and "step" not in header:
+        raise corrupt_metrics(path, "no step column")
+    for line, row in enumerate(rows, start=2):
+        if None in row:
+            raise corrupt_metrics(path, f"line {line} has more fields than the header")
+        try:
+            if not math.isfinite(float(row["step"])):
+                raise ValueError
+        except (TypeError, ValueError):
+            raise corrupt_metrics(path, f"line {line}: a step that is not a number") from None
+    return header, rows
 
 
 class MetricsCSV:
@@ -30,12 +60,11 @@ class MetricsCSV:
         self.columns: list[str] = ["step"]
         self.rows: list[dict[str, Any]] = []
         if path.exists():
-            with open(path, newline="") as handle:
-                reader = csv.DictReader(handle)
-                self.columns = list(reader.fieldnames or ["step"])
-                self.rows = [
-                    r for r in reader if resume_step is None or int(float(r["step"])) <= resume_step
-                ]
+            header, rows = read_metrics_rows(path)
+            self.columns = header or ["step"]
+            self.rows = [
+                r for r in rows if resume_step is None or int(float(r["step"])) <= resume_step
+            ]
             self._rewrite()
 
     def append(self, row: dict[str, Any]) -> None:
