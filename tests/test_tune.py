@@ -271,8 +271,12 @@ def test_a_search_that_still_runs_is_not_resumed_twice(killed_and_resumed, capsy
         (root / "tune.lock").unlink(missing_ok=True)
 
 
-def test_resume_of_a_folder_that_is_no_search_is_one_line(tmp_path, capsys):
+@pytest.mark.parametrize("tune_json", [None, b"", b"\xff\xfe garbage", b"[1, 2]", b'{"seed": 1}'])
+def test_resume_of_a_folder_that_is_no_search_is_one_line(tune_json, tmp_path, capsys):
+    if tune_json is not None:
+        (tmp_path / "tune.json").write_bytes(tune_json)
+    before = sorted(tmp_path.iterdir())
     assert cli("tune", f"resume={tmp_path}") == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "is not a tune folder" in err[0], err
-    assert list(tmp_path.iterdir()) == []
+    assert sorted(tmp_path.iterdir()) == before

@@ -113,12 +113,16 @@ def resume_search(tune_dir: str, overrides: list[str], train: Train) -> int:
 def read_meta(root: Path) -> dict:
     """A tune folder's tune.json; one line if the folder is not a tune folder."""
     try:
-        return json.loads((root / "tune.json").read_text())
+        meta = json.loads((root / "tune.json").read_text())
     except (OSError, json.JSONDecodeError, UnicodeDecodeError):
+        meta = None
+    needed = {"experiment", "options", "fixed", "space", "study", "seed", "group", "episodes"}
+    if not isinstance(meta, dict) or not needed <= set(meta):
         raise RlpipeError(
             f"{str(root)!r} is not a tune folder (no readable tune.json); allowed: a folder "
             "written by `rlpipe tune`"
-        ) from None
+        )
+    return meta
 
 
 def _space(options: TuneConfig, experiment: str) -> list[Param]:
