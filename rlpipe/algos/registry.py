@@ -18,7 +18,7 @@ from rlpipe.run.worlds import FINITE_ENVS, MODEL_ENVS, finite_world, make_env
 from rlpipe.scale.collectors import require_ray
 from rlpipe.tabular.runs import DP, LEARNER
 
-from . import actor_critic, dqn, reinforce
+from . import actor_critic, dqn, pqn, reinforce
 
 ALGOS: dict[str, Algorithm] = {
     **dict.fromkeys(
@@ -26,6 +26,7 @@ ALGOS: dict[str, Algorithm] = {
     ),
     **dict.fromkeys(("q_learning", "sarsa", "sarsa_lambda", "mc_control", "td0"), LEARNER),
     "dqn": dqn.ALGORITHM,
+    "pqn": pqn.ALGORITHM,
     "reinforce": reinforce.ALGORITHM,
     **dict.fromkeys(("a2c", "ppo"), actor_critic.ALGORITHM),
 }

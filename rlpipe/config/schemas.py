@@ -221,6 +221,61 @@ class DQNConfig(Schema):
 
 
 @dataclass
+class PQNConfig(Schema):
+    """Parallel Q-learning (Gallici et al. 2025): no replay buffer, no target network; Q(lambda)
+    targets over each rollout of many worlds, then epochs of mini-batches on it."""
+
+    name: str = opt("pqn", one_of("pqn"))
+    """Registry key in rlpipe.algos.registry.ALGOS."""
+    hidden: list[int] = opt(factory=lambda: [128, 128], check=each(ge(1), nonempty=True))
+    """Hidden layer widths of the Q-network MLP."""
+    activation: str = opt("relu", one_of("relu", "tanh", "elu", "sigmoid"))
+    """Activation after each hidden layer (after its LayerNorm)."""
+    layer_norm: bool = True
+    """LayerNorm after each hidden layer's linear map (what lets PQN drop the target network)."""
+    gamma: float = opt(0.99, between(0.0, 1.0, low_open=True))
+    """Discount factor."""
+    q_lambda: float = opt(0.65, between(0.0, 1.0))
+    """lambda of the Q(lambda) target: 0 the one-step max target, 1 the rollout's discounted
+    return bootstrapped with max_a Q at its end (and at time limits)."""
+    optimizer: str = opt("radam", one_of("radam", "adam"))
+    """Optimizer: RAdam (the paper's) or Adam."""
+    lr: float = opt(2.5e-4, gt(0.0))
+    """Learning rate at the start."""
+    lr_end: float | None = opt(0.0, optional(ge(0.0)))
+    """Learning rate at collector.total_frames, reached linearly from lr; null: constant lr."""
+    max_grad_norm: float | None = opt(10.0, optional(gt(0.0)))
+    """Clip the gradient norm to this before each step; null: no clipping."""
+    epochs: int = opt(2, ge(1))
+    """Passes over each collected rollout."""
+    minibatch_size: int = opt(1024, ge(1))
+    """Transitions per gradient step (a rollout of collector.frames_per_batch frames gives
+    frames_per_batch // minibatch_size steps per epoch)."""
+    epsilon_start: float = opt(1.0, between(0.0, 1.0))
+    """Exploration rate at the start."""
+    epsilon_end: float = opt(0.05, between(0.0, 1.0))
+    """Exploration rate after epsilon_anneal_frames."""
+    epsilon_anneal_frames: int = opt(100_000, ge(1))
+    """Frames over which epsilon falls linearly from epsilon_start to epsilon_end."""
+    epsilon_per_world: bool = False
+    """Each world its own exploration rate: world i of N acts with epsilon ** (1 + 7 i / (N - 1))
+    (Ape-X's spread, Horgan et al. 2018), so some worlds explore at epsilon while others play
+    almost greedily; false: one epsilon for all."""
+    on_nonfinite: str = opt("stop", one_of("stop", "skip"))
+    """A NaN or infinite loss or gradient: stop the run (the last checkpoint stays good) or skip
+    the mini-batch (counted in train/skipped_batches)."""
+
+    def _cross_checks(self, prefix: str) -> None:
+        if self.epsilon_end > self.epsilon_start:
+            raise ConfigError(
+                f"{prefix}epsilon_end",
+                self.epsilon_end,
+                f"at most {prefix}epsilon_start ({self.epsilon_start})",
+                "is too large",
+            )
+
+
+@dataclass
 class ReinforceConfig(Schema):
     """REINFORCE, the lecture's policy gradient: a softmax policy trained on whole episodes."""
 
@@ -456,6 +511,7 @@ ALGO_SCHEMAS = {
     "dp": DPConfig,
     "tabular": TabularConfig,
     "dqn": DQNConfig,
+    "pqn": PQNConfig,
     "reinforce": ReinforceConfig,
     "actor_critic": ActorCriticConfig,
 }

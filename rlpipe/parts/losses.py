@@ -1,11 +1,13 @@
 """Losses, their value estimators, target updaters and optimizers: ``DQNLoss`` (TD(0) on
-n-step windows, double DQN, Huber or L2) with ``SoftUpdate`` / ``HardUpdate``; ``ReinforceLoss``,
+n-step windows, double DQN, Huber or L2) with ``SoftUpdate`` / ``HardUpdate``; PQN's Q(lambda)
+target (TorchRL's ``TDLambdaEstimator`` over max_a Q) and its ``QLambdaLoss``; ``ReinforceLoss``,
 ``A2CLoss`` and ``ClipPPOLoss`` with TorchRL's ``GAE`` estimator."""
 
 from __future__ import annotations
 
 import torch
-from tensordict import is_tensor_collection
+from tensordict import TensorDictBase, is_tensor_collection
+from torch import nn
 from torchrl.modules import ProbabilisticActor, QValueActor, ValueOperator
 from torchrl.objectives import (
     A2CLoss,
@@ -17,11 +19,13 @@ from torchrl.objectives import (
     SoftUpdate,
     ValueEstimators,
 )
+from torchrl.objectives.value import TDLambdaEstimator
 
 OPTIMIZERS = {
     "adam": torch.optim.Adam,
     "adamw": torch.optim.AdamW,
     "adadelta": torch.optim.Adadelta,
+    "radam": torch.optim.RAdam,
 }
 
 
@@ -77,14 +81,51 @@ def target_updater(algo, loss: DQNLoss):
     return HardUpdate(loss, value_network_update_interval=algo.hard_update_period)
 
 
-def optimizer(algo, loss: DQNLoss) -> torch.optim.Optimizer:
+def optimizer(algo, loss: nn.Module) -> torch.optim.Optimizer:
     """Adam (fused: one kernel for every parameter, measured faster on this CPU than the
-    default per-parameter loop), AdamW (fused) or Adadelta (foreach)."""
+    default per-parameter loop), AdamW (fused), Adadelta or RAdam (foreach); the configs with
+    ``weight_decay`` (DQN's) set it for all but Adam."""
     kwargs = {"lr": algo.lr}
-    if algo.optimizer != "adam":
+    if algo.optimizer != "adam" and hasattr(algo, "weight_decay"):
         kwargs["weight_decay"] = algo.weight_decay
     kwargs["fused" if algo.optimizer in ("adam", "adamw") else "foreach"] = True
     return OPTIMIZERS[algo.optimizer](loss.parameters(), **kwargs)
+
+
+def q_lambda_estimator(algo, actor: QValueActor) -> TDLambdaEstimator:
+    """PQN's target, TorchRL's TD(lambda) estimator over the greedy value
+    max_a Q(s', a) (the QValueActor's ``chosen_action_value``) on a rollout [worlds, time]:
+
+        G_t = r_t + gamma [(1 - lambda) max_a Q(s_t+1, a) + lambda G_t+1]
+
+    where an episode's end cuts the trace: at a termination G_t = r_t, at a time limit
+    G_t = r_t + gamma max_a Q(s_t+1, a) on the episode's true last observation (the
+    collector's ("next", "observation")), and at the rollout's end the same bootstrap.
+    ``vectorized=False``: TorchRL's plain backward loop, exact (its vectorized form drops the
+    terms below (gamma lambda)^k < 1e-7); tests/test_pqn.py checks it against a loop of its
+    own."""
+    estimator = TDLambdaEstimator(
+        gamma=algo.gamma, lmbda=algo.q_lambda, value_network=actor, vectorized=False
+    )
+    estimator.set_keys(value="chosen_action_value")
+    return estimator
+
+
+class QLambdaLoss(nn.Module):
+    """0.5 (Q(s, a) - G)^2 over a mini-batch, G the Q(lambda) target written into the batch's
+    ``value_target`` once per rollout (q_lambda_estimator). Not TorchRL's DQNLoss: with a
+    TD(lambda) estimator it recomputes the target from the batch it is given at every call,
+    which needs the rollout's time axis, and PQN's epochs take shuffled mini-batches of it
+    against a target held fixed over the epochs (docs/design.md, PQN)."""
+
+    def __init__(self, actor: QValueActor):
+        super().__init__()
+        self.actor = actor
+
+    def forward(self, batch: TensorDictBase) -> torch.Tensor:
+        q = self.actor(batch.select("observation"))["action_value"]
+        taken = q.gather(-1, batch["action"].long().reshape(-1, 1)).squeeze(-1)
+        return 0.5 * (taken - batch["value_target"].reshape(-1)).pow(2).mean()
 
 
 def reinforce_loss(algo, actor: ProbabilisticActor, critic: ValueOperator) -> ReinforceLoss:

@@ -1,8 +1,9 @@
 """Networks, built from config and the env's specs: the Q-network (``MLP`` -> ``QValueActor``,
-optional dueling head), the policy (``ProbabilisticActor``: a ``Categorical`` over discrete
-actions, a ``TanhNormal`` with a state-independent scale for bounded continuous ones) and the
-value network (``ValueOperator``; REINFORCE without a baseline gets ``ZeroValue``, so that one
-code path, TorchRL's GAE at lambda = 1, gives the reward-to-go with or without a baseline).
+optional dueling head, optional LayerNorm after each hidden layer), the policy
+(``ProbabilisticActor``: a ``Categorical`` over discrete actions, a ``TanhNormal`` with a
+state-independent scale for bounded continuous ones) and the value network (``ValueOperator``;
+REINFORCE without a baseline gets ``ZeroValue``, so that one code path, TorchRL's GAE at
+lambda = 1, gives the reward-to-go with or without a baseline).
 """
 
 from __future__ import annotations
@@ -47,17 +48,23 @@ def n_actions(env: EnvBase) -> int:
 
 
 def q_actor(algo, env: EnvBase) -> QValueActor:
-    """A QValueActor over an MLP giving Q(s, a) for every action in one forward pass."""
+    """A QValueActor over an MLP giving Q(s, a) for every action in one forward pass; with
+    ``algo.layer_norm`` (PQN) each hidden layer is Linear -> LayerNorm -> activation."""
     obs_dim, actions = observation_dim(env), n_actions(env)
     activation = ACTIVATIONS[algo.activation]
-    if algo.dueling:
+    if getattr(algo, "dueling", False):
         net = DuelingHead(obs_dim, actions, list(algo.hidden), activation)
     else:
+        norm = {}
+        if getattr(algo, "layer_norm", False):
+            shapes = [{"normalized_shape": width} for width in algo.hidden]
+            norm = {"norm_class": nn.LayerNorm, "norm_kwargs": shapes}
         net = MLP(
             in_features=obs_dim,
             out_features=actions,
             num_cells=list(algo.hidden),
             activation_class=activation,
+            **norm,
         )
     return QValueActor(
         net, in_keys=["observation"], spec=env.action_spec_unbatched, action_space="categorical"

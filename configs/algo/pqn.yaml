@@ -1,0 +1,3 @@
+defaults:
+  - pqn_schema
+name: pqn

@@ -1,0 +1,168 @@
+"""Parallel Q-learning (PQN; Gallici et al., "Simplifying Deep Temporal Difference Learning",
+ICLR 2025), composed from TorchRL parts (rlpipe.parts). One loop, top to bottom:
+
+    collect a rollout [worlds, time] with epsilon-greedy worlds -> Q(lambda) targets over it
+    under the current network (max bootstrap) -> ``epochs`` passes over it in shuffled
+    mini-batches (``dqn.update``: loss, clipping, the non-finite policy, optimizer step) ->
+    step epsilon and the learning rate -> evaluate the greedy policy every K frames -> log ->
+    checkpoint
+
+No replay buffer (each rollout is trained on, then dropped) and no target network (LayerNorm
+after each hidden layer keeps the bootstrap from running away, the paper's point). The target
+is TorchRL's TD(lambda) estimator over max_a Q (parts.losses.q_lambda_estimator), the loss
+rlpipe's own (parts.losses.QLambdaLoss; why not DQNLoss: docs/design.md).
+"""
+
+from __future__ import annotations
+
+import torch
+from tensordict.nn import TensorDictSequential
+
+from rlpipe.config import ConfigError
+from rlpipe.parts import exploration, losses, nets
+from rlpipe.parts.episodes import Window
+from rlpipe.run import bookkeeping, worlds
+from rlpipe.run.session import Algorithm
+from rlpipe.scale import collectors
+
+from . import dqn
+
+SPREAD = 7.0
+"""epsilon_per_world: world i of N explores at epsilon ** (1 + SPREAD i / (N - 1)) (Ape-X)."""
+
+
+def epsilon_at(algo, frames: int) -> float:
+    """The exploration rate after ``frames`` collected frames (linear, then flat)."""
+    if frames >= algo.epsilon_anneal_frames:
+        return algo.epsilon_end
+    fraction = frames / algo.epsilon_anneal_frames
+    return algo.epsilon_start + fraction * (algo.epsilon_end - algo.epsilon_start)
+
+
+def world_epsilons(algo, epsilon: float, n_worlds: int) -> torch.Tensor:
+    """Each world's exploration rate: all ``epsilon``, or Ape-X's spread below it."""
+    if not algo.epsilon_per_world or n_worlds == 1:
+        return torch.full((n_worlds,), epsilon)
+    exponents = 1.0 + SPREAD * torch.arange(n_worlds) / (n_worlds - 1)
+    return torch.full((n_worlds,), epsilon).pow(exponents)
+
+
+def lr_at(algo, frames: int, total_frames: int) -> float:
+    """The learning rate after ``frames``: linear from lr to lr_end over the run (or lr)."""
+    if algo.lr_end is None:
+        return algo.lr
+    if frames >= total_frames:
+        return algo.lr_end
+    return algo.lr + frames / total_frames * (algo.lr_end - algo.lr)
+
+
+def q_lambda_targets(estimator, rollout):
+    """The rollout [worlds, time] with its Q(lambda) targets in ``value_target``, flattened to
+    the transitions the mini-batches draw from."""
+    with torch.no_grad():
+        target = estimator.value_estimate(rollout.select("observation", "next"))
+    flat = rollout.select("observation", "action").clone(False)
+    flat.set("value_target", target)
+    return flat.reshape(-1)
+
+
+def epochs(flat, algo, loss_fn, optim, params, skip_nonfinite, window) -> int:
+    """``algo.epochs`` passes over the rollout's transitions in shuffled mini-batches (a last
+    partial one dropped); returns the gradient steps applied."""
+    steps, per_epoch = 0, flat.numel() // algo.minibatch_size
+    for _ in range(algo.epochs):
+        order = torch.randperm(flat.numel())
+        for k in range(per_epoch):
+            batch = flat[order[k * algo.minibatch_size : (k + 1) * algo.minibatch_size]]
+            out = dqn.update(batch, loss_fn, optim, params, algo.max_grad_norm, skip_nonfinite)
+            window.add(out)
+            steps += int(out["train/skipped_batches"] == 0)
+    return steps
+
+
+def train(session) -> dict:
+    cfg, algo = session.cfg, session.cfg.algo
+    _check(cfg)
+    env = worlds.training_env(cfg)
+    actor = nets.q_actor(algo, env)
+    explore = exploration.egreedy(algo, env)
+    estimator = losses.q_lambda_estimator(algo, actor)
+    loss = losses.QLambdaLoss(actor)
+    optim = losses.optimizer(algo, loss)
+    params = list(actor.parameters())
+    progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
+    window = Window(session.solve_at)
+    if session.resume_state is not None:
+        with session.restoring():
+            _restore(session.resume_state, actor, optim, progress, window)
+            worlds.restore_generators(env, session.resume_state)
+    frames, total = progress["frames"], cfg.collector.total_frames
+    explore.eps = world_epsilons(algo, epsilon_at(algo, frames), cfg.env.num_envs)
+    collector = collectors.collector(cfg, env, TensorDictSequential(actor, explore), progress)
+    books = bookkeeping.Bookkeeping(
+        session,
+        actor,
+        window,
+        progress,
+        lambda at: state(actor, optim, progress, window, algo, at),
+        train_env=env,
+    )
+    skip_nonfinite = algo.on_nonfinite == "skip"
+    for rollout in collector:
+        frames += rollout.numel()
+        progress["episodes"] += window.add_episodes(rollout, frames - rollout.numel())
+        flat = q_lambda_targets(estimator, rollout)
+        with bookkeeping.at_frame(frames):
+            progress["updates"] += epochs(flat, algo, loss, optim, params, skip_nonfinite, window)
+        epsilon, lr = epsilon_at(algo, frames), lr_at(algo, frames, total)
+        explore.eps.copy_(world_epsilons(algo, epsilon, cfg.env.num_envs))
+        for group in optim.param_groups:
+            group["lr"] = lr
+        metrics = {"train/epsilon": epsilon, "train/lr": lr}
+        if books.after_batch(frames, metrics):
+            break
+    collector.shutdown()
+    return books.finish(frames)
+
+
+def _check(cfg) -> None:
+    """Whole rollouts of every world, and at least one mini-batch in each."""
+    c, algo = cfg.collector, cfg.algo
+    if c.frames_per_batch % cfg.env.num_envs:
+        raise ConfigError(
+            "collector.frames_per_batch",
+            c.frames_per_batch,
+            f"a multiple of env.num_envs ({cfg.env.num_envs}) for algo pqn (a rollout of the "
+            "same length in every world)",
+            "does not split evenly",
+        )
+    if algo.minibatch_size > c.frames_per_batch:
+        raise ConfigError(
+            "algo.minibatch_size",
+            algo.minibatch_size,
+            f"at most collector.frames_per_batch ({c.frames_per_batch})",
+            "is too large",
+        )
+
+
+def state(actor, optim, progress, window, algo, frames) -> dict:
+    """What a PQN checkpoint holds (epsilon and the learning rate follow from the frames)."""
+    return {
+        "actor": actor.state_dict(),
+        "optimizer": optim.state_dict(),
+        "epsilon": epsilon_at(algo, frames),
+        "progress": {**progress, "frames": frames},
+        "recent_returns": list(window.recent),
+    }
+
+
+def _restore(saved, actor, optim, progress, window) -> None:
+    actor.load_state_dict(saved["actor"])
+    optim.load_state_dict(saved["optimizer"])
+    progress.update(saved["progress"])
+    progress["resumes"] = progress.get("resumes", 0) + 1
+    window.recent.extend(saved["recent_returns"])
+
+
+ALGORITHM = Algorithm(train=train, policy=dqn.greedy_policy, discrete_actions=True)
+__all__ = ["ALGORITHM", "epsilon_at", "q_lambda_targets", "train", "world_epsilons"]
