@@ -41,6 +41,26 @@ BAD_CONFIG = [
         ["algo.minibatch_size", "100000", "frames_per_batch"],
     ),
     (["experiment=walker_reinforce", "env.start=42"], ["env.start", "42", "allowed"]),
+    # parallel Q-learning
+    (
+        ["experiment=lander_pqn", "collector.frames_per_batch=1000"],
+        ["collector.frames_per_batch", "1000", "a multiple of env.num_envs (128)"],
+    ),
+    (
+        ["experiment=lander_pqn", "algo.minibatch_size=100000"],
+        ["algo.minibatch_size", "100000", "at most collector.frames_per_batch (4096)"],
+    ),
+    (
+        ["experiment=lander_pqn", "algo.epsilon_start=0.1", "algo.epsilon_end=0.5"],
+        ["algo.epsilon_end", "0.5", "at most algo.epsilon_start (0.1)"],
+    ),
+    (["experiment=lander_pqn", "algo.optimizer=sgd"], ["algo.optimizer", "sgd", "radam, adam"]),
+    (["experiment=lander_pqn", "algo.q_lambda=1.5"], ["algo.q_lambda", "1.5", "[0.0, 1.0]"]),
+    (["experiment=lander_pqn", "algo.epochs=0"], ["algo.epochs", "0", ">= 1"]),
+    (["experiment=lander_pqn", "algo.tau=0.1"], ["algo.tau='0.1' is not a known key"]),
+    (["experiment=lander_pqn", "env.continuous=true"], ["env.continuous", "discrete actions"]),
+    (["experiment=lander_pqn", "collector.workers=2"], ["collector.workers", "algo dqn only"]),
+    (["experiment=lander_pqn", "device=auto"], ["device", "cpu for algo pqn"]),
     ([DQN, "device=tpu"], ["device", "tpu", "cpu, cuda, auto"]),
     (["experiment=walker_reinforce", "device=auto"], ["device", "cpu for algo reinforce"]),
     # the MuJoCo walker

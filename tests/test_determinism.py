@@ -53,6 +53,17 @@ FAMILIES = {
         "eval.video_episodes=0",
         "env.max_steps=100",
     ],
+    "pqn": [
+        "experiment=lander_pqn",
+        "env.num_envs=4",
+        "collector.total_frames=512",
+        "collector.frames_per_batch=128",
+        "algo.minibatch_size=32",
+        "logger.every_frames=128",
+        "eval.every_frames=256",
+        "eval.video_episodes=0",
+        "env.max_steps=100",
+    ],
     "walker_ppo": [
         "experiment=walker_mujoco_ppo_continuous",
         "env.num_envs=4",

@@ -85,6 +85,16 @@ VARIANTS = [(name, []) for name in options("experiment")] + [
     ),
     ("lander_ppo", ["algo.anneal_lr=true", "algo.critic_loss=smooth_l1"]),
     ("lander_dqn", ["collector.workers=2", "collector.sync=false"]),
+    (
+        "lander_pqn",
+        [
+            "algo.epsilon_per_world=true",
+            "algo.optimizer=adam",
+            "algo.layer_norm=false",
+            "algo.lr_end=null",
+            "algo.on_nonfinite=skip",
+        ],
+    ),
     ("mars_rover_dqn", ["device=auto"]),  # cpu here: no GPU
     ("walker_mujoco_ppo", ["env.max_steps=20", "+env.options.vary_physics=false"]),
 ]

@@ -1,8 +1,8 @@
 """`rlpipe export`, `rlpipe record`, `rlpipe play`: exported TorchScript and ONNX policies give
 `rlpipe eval`'s actions on 1000 observations recorded from real test episodes, in fresh
-processes that import neither rlpipe nor TorchRL (a DQN lander run, a PPO continuous lander
-run, a finite-world run); `rlpipe record` writes a playable mp4 of the frame count its
-episodes make; bad input is one line with nothing written."""
+processes that import neither rlpipe nor TorchRL (a DQN lander run, a PQN lander run, a PPO
+continuous lander run, a finite-world run); `rlpipe record` writes a playable mp4 of the frame
+count its episodes make (DQN and PQN); bad input is one line with nothing written."""
 
 from __future__ import annotations
 
@@ -41,6 +41,14 @@ RUNS = {
         "eval.every_frames=2048",
     ],
     "gridworld": ["experiment=gridworld_q_learning", "collector.total_frames=20000"],
+    "pqn": [
+        "experiment=lander_pqn",
+        "env.num_envs=8",
+        "collector.total_frames=2048",
+        "collector.frames_per_batch=256",
+        "algo.minibatch_size=64",
+        "eval.every_frames=1024",
+    ],
 }
 OBSERVATIONS = 1000
 FORBIDDEN = ("rlpipe", "torchrl", "tensordict")
@@ -155,16 +163,17 @@ def test_bad_export_input_is_one_line(args, words, runs, capsys):
     assert sorted(p.name for p in (runs / "dqn").rglob("*")) == before
 
 
-def test_record_writes_a_playable_mp4_of_its_episodes(runs, renderer, tmp_path, capsys):
+@pytest.mark.parametrize("name", ["dqn", "pqn"])
+def test_record_writes_a_playable_mp4_of_its_episodes(name, runs, renderer, tmp_path, capsys):
     import imageio.v2 as imageio
 
     from rlpipe.analysis.evaluation import evaluate_run
     from rlpipe.analysis.record import HOLD_SECONDS
 
     out = tmp_path / "two.mp4"
-    assert cli("record", str(runs / "dqn"), "episodes=2", f"out={out}") == 0
+    assert cli("record", str(runs / name), "episodes=2", f"out={out}") == 0
     said = capsys.readouterr().out
-    lengths = evaluate_run(str(runs / "dqn"), episodes=2)["eval/mean_length"] * 2
+    lengths = evaluate_run(str(runs / name), episodes=2)["eval/mean_length"] * 2
     fps = 50  # the land task's control rate
     expected = int(lengths) + 2 * (1 + round(HOLD_SECONDS * fps))  # start, steps, held end
     reader = imageio.get_reader(out)

@@ -200,6 +200,62 @@ def _assert_restores_everything(folder: Path, path: Path) -> None:
     assert len(replay_buffer) == saved["replay"]["_storage"]["_len"] > 0
 
 
+PQN = [
+    "experiment=lander_pqn",
+    "env.num_envs=4",
+    "env.max_steps=100",
+    "collector.frames_per_batch=128",
+    "collector.total_frames=6144",
+    "algo.minibatch_size=32",
+    "logger.every_frames=256",
+    "checkpoint.every_frames=1024",
+    "checkpoint.keep=10",
+    "eval.every_frames=100000000",
+    "eval.episodes=3",
+    "eval.test_episodes=3",
+    "eval.confirm_episodes=3",
+    "eval.num_envs=3",
+    "eval.video_episodes=0",
+    "logger.progress=never",
+    "logger.wandb.mode=disabled",
+]
+
+
+def test_pqn_kill_9_then_resume_continues_its_schedules_and_optimizer(tmp_path):
+    """PQN killed after a checkpoint and resumed: the rows up to it are an uninterrupted run's,
+    and after it epsilon, the learning rate and the update count follow the same schedule (the
+    episodes are new ones: the worlds start afresh from their saved generators)."""
+    folder, reference = tmp_path / "run", tmp_path / "reference"
+    proc = start("train", *PQN, f"run_dir={folder}", cwd=tmp_path)
+    wait_until(lambda: any(f >= 2048 for f in checkpoint_frames(folder)), proc, poll=0.005)
+    proc.send_signal(signal.SIGKILL)
+    assert proc.wait(timeout=30) == -signal.SIGKILL
+    saved = checkpoint_frames(folder)[-1]
+    assert saved < 6144
+    assert cli("train", *PQN, f"run_dir={reference}") == 0
+    expected = {int(r["step"]): r for r in rows(reference / "metrics.csv")}
+    result = run("train", f"resume={folder}", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    after = rows(folder / "metrics.csv")
+    assert [int(r["step"]) for r in after] == sorted(expected)
+    resumed = [r for r in after if int(r["step"]) > saved and r.get("train/epsilon")]
+    assert resumed
+    for row in after:
+        step = int(row["step"])
+        if step <= saved:
+            assert without_time(row) == without_time(expected[step]), step
+    for row in resumed:
+        for key in ("train/epsilon", "train/lr", "train/updates"):
+            assert row[key] == expected[int(row["step"])][key], (row["step"], key)
+    final = checkpoint.load(checkpoint.latest(folder / "checkpoints"))["state"]
+    ref_final = checkpoint.load(checkpoint.latest(reference / "checkpoints"))["state"]
+    steps_of = [int(s["step"]) for s in final["optimizer"]["state"].values()]
+    assert steps_of == [int(s["step"]) for s in ref_final["optimizer"]["state"].values()]
+    assert final["progress"]["resumes"] == 1 and final["env_generators"]
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["train/frames"] == 6144
+
+
 def test_kill_during_a_checkpoint_write_keeps_the_previous_one(tmp_path):
     """SIGKILL while a checkpoint (the replay buffer included) is being saved: the temporary
     file is left, the previous checkpoint is intact and loads, and resume works (and removes the
