@@ -7,6 +7,11 @@ across seeds.
 - ``lander_dqn`` (`make train`): lands >= 97% with mean return >= 250 on 5 of 5 seeds, median
   wall clock of the whole run (the command, start to end) <= 4 minutes (issue 18).
 - ``paper_direct_landing_tuned``, ``paper_stable_control_tuned``: >= 97% success on 5 of 5.
+- ``lander_pqn``: lands >= 97% with mean return >= 250 on 5 of 5 seeds, median wall clock
+  <= 1.5 minutes (issue 34).
+
+A run of some of the experiments (``--experiments``) writes its own section,
+``dqn_goals_NAME_...``, so that the others' figures stay as they were measured.
 
     .venv/bin/python -m bench.dqn_goals [--seeds 5] [--jobs 1] [--experiments NAME ...]
 
@@ -33,6 +38,7 @@ RUNS = {
     "lander_dqn": {"success": 0.97, "return": 250.0, "minutes": 4.0},
     "paper_direct_landing_tuned": {"success": 0.97},
     "paper_stable_control_tuned": {"success": 0.97},
+    "lander_pqn": {"success": 0.97, "return": 250.0, "minutes": 1.5},
 }
 """Experiment -> its goal on the test episodes (and the median wall clock, in minutes)."""
 
@@ -129,7 +135,8 @@ def main() -> None:
             "" if args.experiments == list(RUNS) else " --experiments " + " ".join(args.experiments)
         )
         command = f".venv/bin/python -m bench.dqn_goals --seeds {args.seeds} --jobs {args.jobs}"
-        write_section("dqn_goals", body, command=command + chosen)
+        name = "dqn_goals" if not chosen else "_".join(["dqn_goals", *args.experiments])
+        write_section(name, body, command=command + chosen)
 
 
 if __name__ == "__main__":

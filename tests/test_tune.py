@@ -86,9 +86,13 @@ def test_the_presets_spaces_fit_their_experiments():
     from rlpipe.config import TuneConfig
     from rlpipe.scale.tune import _space, check_space
 
-    for experiment in ("lander_dqn", "lunarlander_box2d_dqn"):
+    for experiment, batch in (
+        ("lander_dqn", "algo.batch_size"),
+        ("lunarlander_box2d_dqn", "algo.batch_size"),
+        ("lander_pqn", "algo.minibatch_size"),
+    ):
         space = _space(TuneConfig(), experiment)
-        assert {p.key for p in space} >= {"algo.lr", "algo.batch_size"}
+        assert {p.key for p in space} >= {"algo.lr", batch}
         check_space(space, [f"experiment={experiment}"])
     # the paper's open points (issue 19): its task's readings, never its algorithm or grading
     space = _space(TuneConfig(), "paper_direct_landing")

@@ -120,10 +120,12 @@ class QLambdaLoss(nn.Module):
 
     def __init__(self, actor: QValueActor):
         super().__init__()
-        self.actor = actor
+        # the actor's network itself (its first module's): the greedy step after it and the
+        # tensordicts around it cost about a sixth of an update, and no loss term needs them
+        self.q_network = actor.module[0].module
 
     def forward(self, batch: TensorDictBase) -> torch.Tensor:
-        q = self.actor(batch.select("observation"))["action_value"]
+        q = self.q_network(batch["observation"])
         taken = q.gather(-1, batch["action"].long().reshape(-1, 1)).squeeze(-1)
         return 0.5 * (taken - batch["value_target"].reshape(-1)).pow(2).mean()
 
