@@ -1,7 +1,9 @@
 # @package _global_
 # PQN (parallel Q-learning) on the MuJoCo lander (land): 128 worlds, no replay buffer, no target
 # network. The goal (greedy mean >= 250 and >= 97% landed) is confirmed on 1000 fresh episodes
-# before the run stops; the delivered policy is then tested on 1000 more.
+# before the run stops; the delivered policy is then tested on 1000 more. Tuned on seeds 100
+# and 101 only (bench/results.md, pqn_tuning): lambda 0.9 and 64 mini-batches of 256 per
+# rollout were what made the landings precise.
 defaults:
   - override /env: lander
   - override /algo: pqn
@@ -11,17 +13,18 @@ algo:
   hidden: [128, 128]
   layer_norm: true
   gamma: 0.99
-  q_lambda: 0.65
+  q_lambda: 0.9
   optimizer: radam
-  lr: 5.0e-4
+  lr: 1.0e-3
   lr_end: 0.0
   max_grad_norm: 10.0
-  epochs: 2
-  minibatch_size: 1024
+  epochs: 4
+  minibatch_size: 256
   epsilon_start: 1.0
-  epsilon_end: 0.05
-  epsilon_anneal_frames: 200000
+  epsilon_end: 0.01
+  epsilon_anneal_frames: 300000
 collector:
+  # 4096 frames: a rollout of 32 steps in each of the 128 worlds
   total_frames: 1000000
   frames_per_batch: 4096
 eval:
@@ -29,7 +32,7 @@ eval:
   confirm_episodes: 1000
   episodes: 100
   num_envs: 100
-  every_frames: 50000
+  every_frames: 100000
   goal_return: 250.0
   goal_success_rate: 0.97
   stop_at_goal: true
@@ -37,4 +40,4 @@ eval:
 checkpoint:
   every_frames: 200000
 logger:
-  every_frames: 20000
+  every_frames: 20480
