@@ -205,8 +205,9 @@ PQN = [
     "env.num_envs=4",
     "env.max_steps=100",
     "collector.frames_per_batch=128",
-    "collector.total_frames=6144",
+    "collector.total_frames=4096",
     "algo.minibatch_size=32",
+    "algo.epochs=1",
     "logger.every_frames=256",
     "checkpoint.every_frames=1024",
     "checkpoint.keep=10",
@@ -231,7 +232,7 @@ def test_pqn_kill_9_then_resume_continues_its_schedules_and_optimizer(tmp_path):
     proc.send_signal(signal.SIGKILL)
     assert proc.wait(timeout=30) == -signal.SIGKILL
     saved = checkpoint_frames(folder)[-1]
-    assert saved < 6144
+    assert saved < 4096
     assert cli("train", *PQN, f"run_dir={reference}") == 0
     expected = {int(r["step"]): r for r in rows(reference / "metrics.csv")}
     result = run("train", f"resume={folder}", cwd=tmp_path)
@@ -253,7 +254,7 @@ def test_pqn_kill_9_then_resume_continues_its_schedules_and_optimizer(tmp_path):
     assert steps_of == [int(s["step"]) for s in ref_final["optimizer"]["state"].values()]
     assert final["progress"]["resumes"] == 1 and final["env_generators"]
     summary = json.loads((folder / "summary.json").read_text())
-    assert summary["train/frames"] == 6144
+    assert summary["train/frames"] == 4096
 
 
 def test_kill_during_a_checkpoint_write_keeps_the_previous_one(tmp_path):

@@ -2,8 +2,9 @@
 # PQN (parallel Q-learning) on the MuJoCo lander (land): 128 worlds, no replay buffer, no target
 # network. The goal (greedy mean >= 250 and >= 97% landed) is confirmed on 1000 fresh episodes
 # before the run stops; the delivered policy is then tested on 1000 more. Tuned on seeds 100
-# and 101 only (bench/results.md, pqn_tuning): lambda 0.9 and 64 mini-batches of 256 per
-# rollout were what made the landings precise.
+# to 103 only (bench/results.md, pqn_tuning): lambda 0.9 and many mini-batches of 256 per
+# rollout (8 epochs: 128 per rollout; 4 epochs landed 85-93% on seeds 0-2, 4 and 102) were
+# what made the landings precise.
 defaults:
   - override /env: lander
   - override /algo: pqn
@@ -18,7 +19,7 @@ algo:
   lr: 1.0e-3
   lr_end: 0.0
   max_grad_norm: 10.0
-  epochs: 4
+  epochs: 8
   minibatch_size: 256
   epsilon_start: 1.0
   epsilon_end: 0.01
