@@ -7,6 +7,8 @@ across seeds.
 - ``lander_dqn`` (`make train`): lands >= 97% with mean return >= 250 on 5 of 5 seeds, median
   wall clock of the whole run (the command, start to end, videos included) <= 4 minutes.
 - ``paper_direct_landing_tuned``, ``paper_stable_control_tuned``: >= 97% success on 5 of 5.
+- ``lander_pqn``: lands >= 97% with mean return >= 250 on 5 of 5 seeds, median wall clock
+  <= 1.5 minutes.
 
     .venv/bin/python -m bench.dqn_goals [--seeds 5] [--jobs 1] [--experiments NAME ...]
 
@@ -36,6 +38,7 @@ RUNS = {
     "lander_dqn": {"success": 0.97, "return": 250.0, "minutes": 4.0},
     "paper_direct_landing_tuned": {"success": 0.97},
     "paper_stable_control_tuned": {"success": 0.97},
+    "lander_pqn": {"success": 0.97, "return": 250.0, "minutes": 1.5},
 }
 """Experiment -> its goal on the test episodes (and the median wall clock, in minutes)."""
 

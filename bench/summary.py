@@ -26,6 +26,7 @@ BEGIN, END = "<!-- begin results (python -m bench.summary) -->", "<!-- end resul
 
 GLANCE = {  # preset -> section (and the overrides of the runs it shows, if any)
     "lander_dqn": "dqn_goals",
+    "lander_pqn": "dqn_goals",
     "lunarlander_box2d_dqn": (
         "dqn_vs_sb3",
         "collector.total_frames=300000",

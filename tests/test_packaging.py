@@ -14,7 +14,7 @@ from pathlib import Path
 
 from conftest import REPO
 
-SHIPPED = REPO / "rlpipe" / "policies" / "lander_dqn"
+SHIPPED = REPO / "policies" / "lander_dqn"
 
 
 def test_the_shipped_policy_is_a_run_that_met_its_goal_with_the_command_that_trained_it():

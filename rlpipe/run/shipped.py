@@ -1,4 +1,4 @@
-"""Policies shipped trained with rlpipe, as the RL Zoo ships its agents: ``rlpipe/policies/NAME/``
+"""Policies shipped trained with rlpipe, as the RL Zoo ships its agents: ``policies/NAME/``
 is a run folder (config.yaml, run.json, metrics.csv, summary.json, TRAINED.md with the command
 that trained it) holding only its delivered checkpoint. `rlpipe eval|record|play|export|report
 NAME` accept the name where a run folder is expected.
@@ -18,7 +18,7 @@ COPIES = Path("runs") / "pretrained"
 
 
 def _root() -> Path:
-    return Path(str(resources.files("rlpipe") / "policies"))
+    return Path(str(resources.files("rlpipe.policies")))
 
 
 def names() -> list[str]:

@@ -1,0 +1,44 @@
+# @package _global_
+# PQN (parallel Q-learning) on the MuJoCo lander (land): 128 worlds, no replay buffer, no target
+# network. The goal (greedy mean >= 250 and >= 97% landed) is confirmed on 1000 fresh episodes
+# before the run stops; the delivered policy is then tested on 1000 more. Tuned on seeds 100
+# to 103 only (bench/results.md, pqn_tuning): lambda 0.9 and many mini-batches of 256 per
+# rollout (8 epochs: 128 per rollout; 4 epochs landed 85-93% on seeds 0-2, 4 and 102) were
+# what made the landings precise.
+defaults:
+  - override /env: lander
+  - override /algo: pqn
+env:
+  num_envs: 128
+algo:
+  hidden: [128, 128]
+  layer_norm: true
+  gamma: 0.99
+  q_lambda: 0.9
+  optimizer: radam
+  lr: 1.0e-3
+  lr_end: 0.0
+  max_grad_norm: 10.0
+  epochs: 8
+  minibatch_size: 256
+  epsilon_start: 1.0
+  epsilon_end: 0.01
+  epsilon_anneal_frames: 300000
+collector:
+  # 4096 frames: a rollout of 32 steps in each of the 128 worlds
+  total_frames: 1000000
+  frames_per_batch: 4096
+eval:
+  test_episodes: 1000
+  confirm_episodes: 1000
+  episodes: 100
+  num_envs: 100
+  every_frames: 100000
+  goal_return: 250.0
+  goal_success_rate: 0.97
+  stop_at_goal: true
+  video_episodes: 2
+checkpoint:
+  every_frames: 200000
+logger:
+  every_frames: 20480
