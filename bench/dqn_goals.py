@@ -111,32 +111,43 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=1, help="runs at a time (each uses a core)")
     parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
     add_fresh_option(parser, "dqn_goals")
+    parser.add_argument(
+        "--render",
+        action="store_true",
+        help="run nothing: rewrite the section from bench/records/dqn_goals.json as it is",
+    )
     args = parser.parse_args()
-    load_before = os.getloadavg()[0]
-    jobs = [(name, seed) for name in args.experiments for seed in range(args.seeds)]
-    store = RunStore("dqn_goals", fresh=args.fresh)
-    stored = store.run_many({run_key(n, s): (timed, n, s) for n, s in jobs}, workers=args.jobs)
-    summaries = {(n, s): stored[run_key(n, s)] for n, s in jobs}
     lines = [
-        f"Seeds 0 to {args.seeds - 1}, {args.jobs} run(s) at a time; load average "
-        f"{load_before:.2f} before, {os.getloadavg()[0]:.2f} after (2 cores: one run keeps one "
-        "busy). Test: the delivered policy (the confirmed checkpoint, else the best by "
-        "validation, else the newest) on 1000 test episodes no decision was made on. Success: "
-        "land, at rest with both feet between the flags; direct landing, the paper's soft "
-        "touchdown at the first contact; stable control, inside the scene, upright and slow to "
-        "the time limit. Wall min: the `rlpipe train` command from start to end.",
+        "One run at a time per experiment and seed; each group says when, on which code and with "
+        "which command it was measured, and each run its load average before and after (2 "
+        "cores: one run keeps one busy). Test: the delivered policy (the confirmed checkpoint, "
+        "else the best by validation, else the newest) on 1000 test episodes no decision was "
+        "made on. Success: land, at rest with both feet between the flags; direct landing, the "
+        "paper's soft touchdown at the first contact; stable control, inside the scene, upright "
+        "and slow to the time limit. Wall min: the `rlpipe train` command from start to end.",
         "",
-    ]
-    groups = [
-        records.group(name, [summaries[name, seed] for seed in range(args.seeds)], RUNS[name])
-        for name in args.experiments
     ]
     chosen = (
         "" if args.experiments == list(RUNS) else " --experiments " + " ".join(args.experiments)
     )
     command = f".venv/bin/python -m bench.dqn_goals --seeds {args.seeds} --jobs {args.jobs}"
-    if not args.no_write:  # the section shows every experiment the record holds
-        groups = records.write("dqn_goals", command + chosen, groups)["groups"]
+    if args.render:
+        record = records.read(records.path("dqn_goals"))
+        groups, command = record["groups"], record["command"]
+    else:
+        jobs = [(name, seed) for name in args.experiments for seed in range(args.seeds)]
+        store = RunStore("dqn_goals", fresh=args.fresh)
+        jobs_of = {run_key(n, s): (timed, n, s) for n, s in jobs}
+        stored = store.run_many(jobs_of, workers=args.jobs)
+        groups = [
+            records.group(
+                name, [stored[run_key(name, seed)] for seed in range(args.seeds)], RUNS[name]
+            )
+            for name in args.experiments
+        ]
+        command += chosen
+        if not args.no_write:  # the section shows every experiment the record holds
+            groups = records.write("dqn_goals", command, groups)["groups"]
     for group in sorted(groups, key=lambda g: list(RUNS).index(g["experiment"])):
         lines += section(group["experiment"], group["runs"])
         if "measured" in group:
@@ -146,7 +157,7 @@ def main() -> None:
     body = "\n".join(lines)
     print(body)
     if not args.no_write:
-        write_section("dqn_goals", body, command=command + chosen)
+        write_section("dqn_goals", body, command=command)
 
 
 if __name__ == "__main__":
