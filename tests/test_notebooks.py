@@ -44,12 +44,14 @@ EXPECTED = [
 ]
 
 
-def test_the_analysis_notebooks_are_there_and_in_the_readme():
+def test_the_analysis_notebooks_are_there_and_in_the_docs():
+    """Each notebook is listed where the README sends its reader (docs/usage.md)."""
     names = [path.stem for path in NOTEBOOKS]
     assert set(EXPECTED) <= set(names), names
-    readme = (REPO / "README.md").read_text()
+    assert "docs/usage.md" in (REPO / "README.md").read_text()
+    usage = (REPO / "docs" / "usage.md").read_text()
     for name in names:
-        assert f"notebooks/{name}.ipynb" in readme, name
+        assert f"notebooks/{name}.ipynb" in usage, name
 
 
 def figures(notebook) -> list[dict]:
