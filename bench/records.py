@@ -47,10 +47,10 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
-import os
 from pathlib import Path
 
 from bench.common import git_revision, machine
+from rlpipe.run.fileio import write_text
 
 FORMAT = 1
 FOLDER = Path(__file__).with_name("records")
@@ -84,49 +84,40 @@ def write(section: str, command: str, groups: list[dict]) -> dict:
     Each new group gets the time, machine, revision and command it was measured with; it
     replaces the stored group of the same experiment and overrides, and the other stored groups
     stay, so a benchmark run over some experiments keeps the figures of the others."""
-    meta = {
-        "measured": _dt.datetime.now().strftime("%Y-%m-%d %H:%M"),
-        "machine": machine(),
-        "revision": git_revision(),
-        "command": command,
-    }
-    target = path(section)
-    stored = read(target) if target.exists() else {"groups": []}
+    meta = _stamp(command)
+    record = _stored(section)
     new = [{**g, **meta} for g in groups]
     keys = {_key(g) for g in new}
-    record = {
-        "format": FORMAT,
-        "section": section,
-        **meta,
-        "groups": [g for g in stored["groups"] if _key(g) not in keys] + new,
-    }
-    if "tables" in stored:  # the section's tables, until write_section rewrites them
-        record["tables"] = stored["tables"]
-    FOLDER.mkdir(exist_ok=True)
-    tmp = target.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(record, indent=1) + "\n")
-    os.replace(tmp, target)
+    record.update(meta, groups=[g for g in record["groups"] if _key(g) not in keys] + new)
+    _save(record)  # its tables stay, until write_section rewrites them
     return record
 
 
 def write_tables(section: str, command: str, tables: list[dict]) -> None:
     """The tables of a results.md section as its record's ``tables`` (so that a benchmark whose
     figures are not runs of a preset keeps them as JSON too); the record's groups stay."""
+    record = _stored(section)
+    record.update(_stamp(command), tables=tables)
+    _save(record)
+
+
+def _stamp(command: str) -> dict:
+    return {
+        "measured": _dt.datetime.now().strftime("%Y-%m-%d %H:%M"),
+        "machine": machine(),
+        "revision": git_revision(),
+        "command": command,
+    }
+
+
+def _stored(section: str) -> dict:
     target = path(section)
-    record = (
-        read(target) if target.exists() else {"format": FORMAT, "section": section, "groups": []}
-    )
-    record.update(
-        measured=_dt.datetime.now().strftime("%Y-%m-%d %H:%M"),
-        machine=machine(),
-        revision=git_revision(),
-        command=command,
-        tables=tables,
-    )
+    return read(target) if target.exists() else {"format": FORMAT, "section": section, "groups": []}
+
+
+def _save(record: dict) -> None:
     FOLDER.mkdir(exist_ok=True)
-    tmp = target.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(record, indent=1) + "\n")
-    os.replace(tmp, target)
+    write_text(path(record["section"]), json.dumps(record, indent=1) + "\n")
 
 
 def _key(group: dict) -> tuple:

@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 from bench import records
+from rlpipe.run.fileio import write_text
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
@@ -168,9 +169,7 @@ def main(argv: list[str] | None = None) -> int:
             )
         return 1 if stale else 0
     for p in stale:
-        tmp = p.with_suffix(p.suffix + ".tmp")
-        tmp.write_text(new[p])
-        tmp.replace(p)
+        write_text(p, new[p])
         print(f"bench.summary: wrote {p}")
     return 0
 

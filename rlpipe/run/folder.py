@@ -80,12 +80,11 @@ class RunFolder:
         """An existing run folder; a clear error if it is missing or is not one."""
         run = cls(path)
         if not run.path.is_dir():
-            from .shipped import names
+            from .shipped import hint
 
-            shipped = f", or a shipped policy: {', '.join(names())}" if names() else ""
             raise RlpipeError(
                 f"run folder {str(path)!r} does not exist; allowed: a folder "
-                f"written by `rlpipe train`{shipped}"
+                f"written by `rlpipe train`{hint()}"
             )
         for needed in (run.config, run.meta_path):
             if not needed.is_file():

@@ -63,11 +63,10 @@ def run_folders(paths: Sequence[str | Path]) -> list[Path]:
     for given in paths:
         path = Path(given)
         if not path.is_dir():
-            from .shipped import names
+            from .shipped import hint
 
-            shipped = f", or a shipped policy: {', '.join(names())}" if names() else ""
             raise RlpipeError(
-                f"run folder {str(given)!r} does not exist; allowed: {RUN_FOLDER_HINT}{shipped}"
+                f"run folder {str(given)!r} does not exist; allowed: {RUN_FOLDER_HINT}{hint()}"
             )
         if (path / "sweep.json").is_file():
             found += _sweep_runs(path)

@@ -29,6 +29,12 @@ def names() -> list[str]:
     return sorted(p.name for p in root.iterdir() if (p / "config.yaml").is_file())
 
 
+def hint() -> str:
+    """What a "does not exist" line adds: the names that would have been accepted."""
+    shipped = names()
+    return f", or a shipped policy: {', '.join(shipped)}" if shipped else ""
+
+
 def resolve(given: str, copies: Path = COPIES) -> str:
     """``given`` itself, unless it names no existing path and is a shipped policy's name: then
     the path of that policy's copy under ``copies``."""
