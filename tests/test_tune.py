@@ -262,6 +262,10 @@ def test_a_search_that_still_runs_is_not_resumed_twice(killed_and_resumed, capsy
     # a live process whose command line names rlpipe holds the lock
     holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)", "rlpipe"])
     try:
+        cmdline, deadline = Path(f"/proc/{holder.pid}/cmdline"), time.monotonic() + 30
+        while b"rlpipe" not in cmdline.read_bytes():  # until the holder has exec'd
+            assert time.monotonic() < deadline, "the lock holder never started"
+            time.sleep(0.01)
         lock = {"host": socket.gethostname(), "pid": holder.pid}
         (root / "tune.lock").write_text(json.dumps(lock))
         before = {f: (root / f).read_text() for f in ("trials.csv", "tune.json")}

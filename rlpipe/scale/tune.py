@@ -16,6 +16,7 @@ tasks (``tune.backend=ray``), each a loop of trials against the study's storage.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import datetime as dt
 import json
@@ -105,9 +106,9 @@ def resume_search(tune_dir: str, overrides: list[str], train: Train) -> int:
     options, _ = group_options(overrides, TuneConfig, "tune", base=meta["options"])
     if options.backend == "ray":
         require_ray("tune.backend")
-    _lock(root).refuse_if_held()  # before anything is written
-    write_json(root / "tune.json", {**meta, "options": dataclasses.asdict(options)})
-    return _search(root, train, recover=True)
+    with _lock(root):  # held before anything is written
+        write_json(root / "tune.json", {**meta, "options": dataclasses.asdict(options)})
+        return _search(root, train, recover=True, locked=True)
 
 
 def read_meta(root: Path) -> dict:
@@ -196,10 +197,10 @@ def _has(storage, name: str) -> bool:
     return any(s.study_name == name for s in storage.get_all_studies())
 
 
-def _search(root: Path, train: Train, recover: bool = False) -> int:
+def _search(root: Path, train: Train, recover: bool = False, locked: bool = False) -> int:
     optuna.logging.set_verbosity(optuna.logging.WARNING)  # rlpipe prints its own line a trial
     meta = read_meta(root)
-    with _lock(root):
+    with contextlib.nullcontext() if locked else _lock(root):
         study = load_study(root, meta)
         if recover:
             for trial in study.get_trials(states=(optuna.trial.TrialState.RUNNING,)):
