@@ -4,6 +4,7 @@ the target by tau, priorities follow the TD error, and DQN learns the Mars rover
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
@@ -16,6 +17,7 @@ from rlpipe.algos import dqn
 from rlpipe.config import compose_run
 from rlpipe.parts import losses, nets, replay
 from rlpipe.parts.episodes import EpisodeStacks
+from rlpipe.parts.update import UpdateStep
 from rlpipe.run import worlds
 
 
@@ -80,7 +82,8 @@ def test_gradient_clipping_is_applied(parts):
     cfg, actor, loss, data = parts
     optim = losses.optimizer(cfg.algo, loss)
     params = list(loss.value_network_params.values(True, True))
-    out = dqn.update(data[:16], losses.loss_value(loss), optim, params, max_grad_norm=1e-3)
+    algo = dataclasses.replace(cfg.algo, max_grad_norm=1e-3)
+    out = dqn.update(data[:16], losses.loss_value(loss), UpdateStep(params, optim, algo))
     clipped = torch.linalg.vector_norm(torch.stack([p.grad.norm() for p in params]))
     assert out["train/grad_norm"] > 1e-3  # the raw norm was larger ...
     assert clipped <= 1e-3 * (1 + 1e-4)  # ... and the step used the clipped gradient

@@ -20,6 +20,7 @@ from rlpipe.algos import actor_critic, reinforce
 from rlpipe.config import compose_run
 from rlpipe.parts import losses, nets
 from rlpipe.parts.episodes import Window
+from rlpipe.parts.update import UpdateStep
 from rlpipe.run import worlds
 
 GAMMA = 0.5
@@ -157,7 +158,7 @@ def _step(overrides, batch):
     params = list(loss.parameters())
     optim = torch.optim.SGD(params, lr=0.5)
     before = _probabilities(actor)
-    metrics = reinforce.update(batch, loss, optim, params, cfg.algo)
+    metrics = reinforce.update(batch, loss, UpdateStep(params, optim, cfg.algo), cfg.algo)
     return before, _probabilities(actor), metrics
 
 
@@ -190,9 +191,8 @@ def test_ppo_takes_epochs_of_minibatches():
     window = Window()
     minibatches = actor_critic.minibatch_buffer(cfg.algo, batch.numel())
     before = [p.detach().clone() for p in params]
-    steps = actor_critic.update(
-        batch, loss, torch.optim.Adam(params), params, cfg.algo, minibatches, window
-    )
+    step = UpdateStep(params, torch.optim.Adam(params), cfg.algo)
+    steps = actor_critic.update(batch, loss, step, cfg.algo, minibatches, window)
     assert steps == 3 * (100 // 32)
     assert len(window.values["loss/policy"]) == steps
     assert any(not torch.equal(b, p) for b, p in zip(before, params))

@@ -13,6 +13,7 @@ from rlpipe.algos import pqn
 from rlpipe.config import compose_run
 from rlpipe.parts import exploration, losses, nets
 from rlpipe.parts.episodes import Window
+from rlpipe.parts.update import UpdateStep
 from rlpipe.run import worlds
 
 WORLDS, STEPS, OBS = 3, 7, 8
@@ -158,6 +159,7 @@ def test_the_epochs_take_every_full_mini_batch_and_lower_the_loss(lander):
     assert isinstance(optim, torch.optim.RAdam)
     before = loss(flat).item()
     window = Window()
-    steps = pqn.epochs(flat, algo.algo, loss, optim, list(actor.parameters()), False, window)
+    step = UpdateStep(actor.parameters(), optim, algo.algo)
+    steps = pqn.epochs(flat, algo.algo, loss, step, window)
     assert steps == 3 * (WORLDS * STEPS // 8) == 6
     assert loss(flat).item() < before

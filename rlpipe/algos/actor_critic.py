@@ -18,6 +18,7 @@ from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacem
 from rlpipe.config import ConfigError
 from rlpipe.parts import losses, nets
 from rlpipe.parts.episodes import Window
+from rlpipe.parts.update import UpdateStep, step_schedule
 from rlpipe.run import bookkeeping, worlds
 from rlpipe.run.session import Algorithm
 
@@ -34,20 +35,13 @@ LOGGED = {
 """TorchRL loss outputs -> rlpipe metric names."""
 
 
-def step(batch, loss, optim, params, max_grad_norm) -> dict[str, torch.Tensor]:
+def step(batch, loss, update: UpdateStep) -> dict[str, torch.Tensor]:
     """One gradient step on the sum of the loss terms (policy, value, entropy)."""
     out = loss(batch)
     total = sum(value for key, value in out.items() if key.startswith("loss_"))
-    optim.zero_grad(set_to_none=True)
-    total.backward()
-    norm = torch.nn.utils.clip_grad_norm_(params, max_grad_norm or float("inf"))
-    bookkeeping.refuse_nonfinite(
-        {"loss/total": total, "train/grad_norm": norm}, "lower algo.lr or set algo.max_grad_norm"
-    )
-    optim.step()
     present = set(out.keys())
-    metrics = {name: out[key].detach() for key, name in LOGGED.items() if key in present}
-    return {**metrics, "train/grad_norm": norm.detach()}
+    metrics = update(total, {name: out[key] for key, name in LOGGED.items() if key in present})
+    return metrics
 
 
 def minibatch_buffer(algo, frames_per_batch: int) -> ReplayBuffer | None:
@@ -62,21 +56,23 @@ def minibatch_buffer(algo, frames_per_batch: int) -> ReplayBuffer | None:
     )
 
 
-def update(batch, loss, optim, params, algo, minibatches, window: Window) -> int:
+def update(batch, loss, step_fn: UpdateStep, algo, minibatches, window: Window) -> int:
     """Advantages for the batch, then A2C's one step or PPO's epochs; returns the steps taken."""
     with torch.no_grad():
         loss.value_estimator(batch)
     flat = batch.reshape(-1)
     if minibatches is None:
-        window.add(step(flat, loss, optim, params, algo.max_grad_norm))
-        return 1
+        out = step(flat, loss, step_fn)
+        window.add(out)
+        return int(out["train/skipped_batches"] == 0)
     minibatches.empty()
     minibatches.extend(flat)
     steps = 0
     for _ in range(algo.epochs):
         for _ in range(flat.numel() // algo.minibatch_size):
-            window.add(step(minibatches.sample(), loss, optim, params, algo.max_grad_norm))
-            steps += 1
+            out = step(minibatches.sample(), loss, step_fn)
+            window.add(out)
+            steps += int(out["train/skipped_batches"] == 0)
     return steps
 
 
@@ -93,19 +89,16 @@ def train(session) -> dict:
     actor = nets.policy_actor(algo, env)
     critic = nets.value_network(algo, env)
     loss = losses.actor_critic_loss(algo, actor, critic)
-    run = on_policy.start(session, env, actor, critic, loss)
-    frames, total = run.progress["frames"], cfg.collector.total_frames
+    run = on_policy.start(session, env, actor, critic, loss, lr_end=0.0 if algo.anneal_lr else None)
+    frames = run.progress["frames"]
     minibatches = minibatch_buffer(algo, cfg.collector.frames_per_batch)
     for batch in run.collector:
         frames += batch.numel()
         run.progress["episodes"] += run.window.add_episodes(batch, frames - batch.numel())
-        lr = algo.lr * max(1 - frames / total, 0.0) if algo.anneal_lr else algo.lr
-        for group in run.optim.param_groups:
-            group["lr"] = lr
+        lr = run.optim.param_groups[0]["lr"]  # the rate this batch trains at
         with bookkeeping.at_frame(frames):
-            run.progress["updates"] += update(
-                batch, loss, run.optim, run.params, algo, minibatches, run.window
-            )
+            run.progress["updates"] += update(batch, loss, run.step, algo, minibatches, run.window)
+        step_schedule(run.schedule)
         if run.books.after_batch(frames, {"train/lr": lr}):
             break
     run.collector.shutdown()

@@ -18,6 +18,7 @@ from tensordict.nn import TensorDictSequential
 
 from rlpipe.parts import exploration, losses, nets, replay
 from rlpipe.parts.episodes import EpisodeStacks, Window
+from rlpipe.parts.update import UpdateStep, linear_lr, restore_schedule, step_schedule
 from rlpipe.run import bookkeeping, worlds
 from rlpipe.run.bookkeeping import NonFiniteError
 from rlpipe.run.session import Algorithm
@@ -25,31 +26,11 @@ from rlpipe.scale import collectors
 from rlpipe.tabular import value_iteration
 
 
-def update(
-    batch, loss_fn, optim, params, max_grad_norm, skip_nonfinite: bool = False
-) -> dict[str, torch.Tensor]:
-    """One gradient step on a mini-batch (the loss writes the new TD errors into ``batch``).
-
-    A non-finite loss or gradient norm is never applied: the batch is skipped when
-    ``skip_nonfinite``, else NonFiniteError stops the run (its last checkpoint stays good)."""
+def update(batch, loss_fn, step: UpdateStep) -> dict[str, torch.Tensor]:
+    """One gradient step on a mini-batch (the loss writes the new TD errors into ``batch``);
+    a non-finite loss or gradient norm is never applied (parts.update.UpdateStep)."""
     value = loss_fn(batch)
-    optim.zero_grad(set_to_none=True)
-    value.backward()
-    norm = torch.nn.utils.clip_grad_norm_(params, max_grad_norm or float("inf"), foreach=True)
-    checked = {"loss/td": value, "train/grad_norm": norm}
-    if not skip_nonfinite:  # one check on either path
-        bookkeeping.refuse_nonfinite(
-            checked, "lower algo.lr, set algo.max_grad_norm, or algo.on_nonfinite=skip"
-        )
-    elif bookkeeping.first_nonfinite(checked) is not None:
-        optim.zero_grad(set_to_none=True)
-        return {"train/skipped_batches": torch.tensor(1.0)}
-    optim.step()
-    return {
-        "loss/td": value.detach(),
-        "train/grad_norm": norm.detach(),
-        "train/skipped_batches": torch.tensor(0.0),
-    }
+    return step(value, {"loss/td": value})
 
 
 class Learner:
@@ -65,15 +46,12 @@ class Learner:
         self.target = losses.target_updater(algo, self.loss)
         self.optim = losses.optimizer(algo, self.loss)
         self.params = list(self.loss.value_network_params.values(True, True))
-        self.skip_nonfinite = algo.on_nonfinite == "skip"
+        self.update = UpdateStep(self.params, self.optim, algo)
 
     def step(self, sample) -> dict[str, torch.Tensor]:
         """update(), then the sample's new priorities and the target network's step (neither
         when a non-finite batch was skipped)."""
-        out = update(
-            sample, self.loss_fn, self.optim, self.params, self.algo.max_grad_norm,
-            self.skip_nonfinite,
-        )  # fmt: skip
+        out = update(sample, self.loss_fn, self.update)
         if out["train/skipped_batches"] > 0:
             return out
         if self.algo.prioritized:
@@ -91,6 +69,7 @@ def train(session) -> dict:
     replay_buffer = replay.replay_buffer(algo, cfg.collector.total_frames, device=device)
     learner = Learner(algo, actor, replay_buffer)
     loss, optim = learner.loss, learner.optim
+    schedule = linear_lr(optim, algo.lr, algo.lr_end, cfg)
     stacks = EpisodeStacks() if algo.train_on == "episode_end" else None
     progress = {"frames": session.start_frames, "episodes": 0, "updates": 0, "debt": 0.0}
     window = Window(session.solve_at)
@@ -98,6 +77,7 @@ def train(session) -> dict:
         with session.restoring():
             saved = session.resume_state
             _restore(saved, actor, loss, optim, explore, replay_buffer, progress, window)
+            restore_schedule(schedule, saved, progress["frames"], cfg.collector.frames_per_batch)
             worlds.restore_generators(env, saved)
     # n-step returns on the learner's side, after the episodes are counted from the batch's
     # own done flags (the windows' flags mark an episode's end up to n times).
@@ -111,7 +91,10 @@ def train(session) -> dict:
         worlds.OnDevice(actor, device),
         window,
         progress,
-        lambda at: state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, at),
+        lambda at: {
+            **state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, at),
+            "schedule": schedule.state_dict(),
+        },
         train_env=None if cfg.collector.remote else env,
     )
 
@@ -139,9 +122,10 @@ def train(session) -> dict:
                     progress["debt"] -= 1.0
                     step(replay_buffer.sample())
         _step_exploration(algo, explore, replay_buffer, batch.numel(), frames, cfg, progress)
-        _step_schedules(algo, optim, frames, cfg)
+        lr = optim.param_groups[0]["lr"]  # the rate this batch trained at
+        step_schedule(schedule)
         weights.after_batch()  # workers > 1 or Ray: the learner's weights every K batches
-        metrics = {"train/epsilon": explore.eps.item()}
+        metrics = {"train/epsilon": explore.eps.item(), "train/lr": lr}
         if weights.every is not None:
             metrics["train/weight_pushes"] = weights.pushes
         if books.after_batch(frames, metrics):
@@ -182,14 +166,6 @@ def _restore(saved, actor, loss, optim, explore, replay_buffer, progress, window
     window.recent.extend(saved["recent_returns"])
     if "replay" in saved:
         replay_buffer.load_state_dict(saved["replay"])
-
-
-def _step_schedules(algo, optim, frames, cfg) -> None:
-    """Learning rate annealed linearly from lr to lr_end over the run (if lr_end is set)."""
-    if algo.lr_end is not None:
-        fraction = min(frames / cfg.collector.total_frames, 1.0)
-        for group in optim.param_groups:
-            group["lr"] = algo.lr + fraction * (algo.lr_end - algo.lr)
 
 
 def _step_exploration(algo, explore, replay_buffer, batch_frames, frames, cfg, progress) -> None:

@@ -7,22 +7,25 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import torch
+from torch.optim.lr_scheduler import LRScheduler
 from torchrl.envs import EnvBase
 from torchrl.modules import ProbabilisticActor
 
 from rlpipe.parts.episodes import Window
 from rlpipe.parts.nets import policy_actor
+from rlpipe.parts.update import UpdateStep, linear_lr, restore_schedule
 from rlpipe.run import worlds
 from rlpipe.run.bookkeeping import Bookkeeping
 from rlpipe.scale.collectors import collector
 
 
-def checkpoint(actor, critic, optim, progress: dict, window, frames: int) -> dict:
+def checkpoint(actor, critic, optim, schedule, progress: dict, window, frames: int) -> dict:
     """What a policy-gradient checkpoint holds (the resumed run continues from it)."""
     return {
         "actor": actor.state_dict(),
         "critic": critic.state_dict(),
         "optimizer": optim.state_dict(),
+        "schedule": schedule.state_dict(),
         "progress": {**progress, "frames": frames},
         "recent_returns": list(window.recent),
     }
@@ -51,6 +54,10 @@ class OnPolicyRun:
 
     params: list[torch.Tensor]
     optim: torch.optim.Optimizer
+    step: UpdateStep
+    """The gradient step (clipping, the non-finite policy, the optimizer step)."""
+    schedule: LRScheduler
+    """The learning rate over the run's frames, stepped once per collected batch."""
     progress: dict
     """Counters: frames, episodes, updates (restored on resume)."""
     window: Window
@@ -58,21 +65,27 @@ class OnPolicyRun:
     books: Bookkeeping
 
 
-def start(session, env, actor, critic, loss, reference=None) -> OnPolicyRun:
-    """Adam over the loss's parameters, the counters and statistics (restored from the
-    checkpoint on resume), the collector for the frames still to collect, the bookkeeping."""
+def start(session, env, actor, critic, loss, reference=None, lr_end=None) -> OnPolicyRun:
+    """Adam over the loss's parameters and its learning rate (from algo.lr to ``lr_end`` over
+    the run; None: constant), the counters and statistics (restored from the checkpoint on
+    resume), the collector for the frames still to collect, the bookkeeping."""
+    cfg = session.cfg
     params = list(loss.parameters())
-    optim = torch.optim.Adam(params, lr=session.cfg.algo.lr)
+    optim = torch.optim.Adam(params, lr=cfg.algo.lr)
+    schedule = linear_lr(optim, cfg.algo.lr, lr_end, cfg)
     progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
     window = Window(session.solve_at)
     if session.resume_state is not None:
         with session.restoring():
-            restore(session.resume_state, actor, critic, optim, progress, window)
-            worlds.restore_generators(env, session.resume_state)
-    run_collector = collector(session.cfg, env, actor, progress)
+            saved = session.resume_state
+            restore(saved, actor, critic, optim, progress, window)
+            restore_schedule(schedule, saved, progress["frames"], cfg.collector.frames_per_batch)
+            worlds.restore_generators(env, saved)
+    run_collector = collector(cfg, env, actor, progress)
 
     def state(frames: int) -> dict:
-        return checkpoint(actor, critic, optim, progress, window, frames)
+        return checkpoint(actor, critic, optim, schedule, progress, window, frames)
 
     books = Bookkeeping(session, actor, window, progress, state, env, reference)
-    return OnPolicyRun(params, optim, progress, window, run_collector, books)
+    step = UpdateStep(params, optim, cfg.algo)
+    return OnPolicyRun(params, optim, step, schedule, progress, window, run_collector, books)

@@ -21,6 +21,7 @@ from tensordict.nn import TensorDictSequential
 from rlpipe.config import ConfigError
 from rlpipe.parts import exploration, losses, nets
 from rlpipe.parts.episodes import Window
+from rlpipe.parts.update import UpdateStep, linear_lr, restore_schedule, step_schedule
 from rlpipe.run import bookkeeping, worlds
 from rlpipe.run.session import Algorithm
 from rlpipe.scale import collectors
@@ -47,15 +48,6 @@ def world_epsilons(algo, epsilon: float, n_worlds: int) -> torch.Tensor:
     return torch.full((n_worlds,), epsilon).pow(exponents)
 
 
-def lr_at(algo, frames: int, total_frames: int) -> float:
-    """The learning rate after ``frames``: linear from lr to lr_end over the run (or lr)."""
-    if algo.lr_end is None:
-        return algo.lr
-    if frames >= total_frames:
-        return algo.lr_end
-    return algo.lr + frames / total_frames * (algo.lr_end - algo.lr)
-
-
 def q_lambda_targets(estimator, rollout):
     """The rollout [worlds, time] with its Q(lambda) targets in ``value_target``, flattened to
     the transitions the mini-batches draw from."""
@@ -66,7 +58,7 @@ def q_lambda_targets(estimator, rollout):
     return flat.reshape(-1)
 
 
-def epochs(flat, algo, loss_fn, optim, params, skip_nonfinite, window) -> int:
+def epochs(flat, algo, loss_fn, step: UpdateStep, window) -> int:
     """``algo.epochs`` passes over the rollout's transitions in shuffled mini-batches (a last
     partial one dropped); returns the gradient steps applied."""
     steps, per_epoch = 0, flat.numel() // algo.minibatch_size
@@ -74,7 +66,7 @@ def epochs(flat, algo, loss_fn, optim, params, skip_nonfinite, window) -> int:
         order = torch.randperm(flat.numel())
         for k in range(per_epoch):
             batch = flat[order[k * algo.minibatch_size : (k + 1) * algo.minibatch_size]]
-            out = dqn.update(batch, loss_fn, optim, params, algo.max_grad_norm, skip_nonfinite)
+            out = dqn.update(batch, loss_fn, step)
             window.add(out)
             steps += int(out["train/skipped_batches"] == 0)
     return steps
@@ -89,14 +81,18 @@ def train(session) -> dict:
     estimator = losses.q_lambda_estimator(algo, actor)
     loss = losses.QLambdaLoss(actor)
     optim = losses.optimizer(algo, loss)
-    params = list(actor.parameters())
+    step = UpdateStep(actor.parameters(), optim, algo)
+    schedule = linear_lr(optim, algo.lr, algo.lr_end, cfg)
     progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
     window = Window(session.solve_at)
     if session.resume_state is not None:
         with session.restoring():
             _restore(session.resume_state, actor, optim, progress, window)
+            restore_schedule(
+                schedule, session.resume_state, progress["frames"], cfg.collector.frames_per_batch
+            )
             worlds.restore_generators(env, session.resume_state)
-    frames, total = progress["frames"], cfg.collector.total_frames
+    frames = progress["frames"]
     explore.eps = world_epsilons(algo, epsilon_at(algo, frames), cfg.env.num_envs)
     collector = collectors.collector(cfg, env, TensorDictSequential(actor, explore), progress)
     books = bookkeeping.Bookkeeping(
@@ -104,20 +100,22 @@ def train(session) -> dict:
         actor,
         window,
         progress,
-        lambda at: state(actor, optim, progress, window, algo, at),
+        lambda at: {
+            **state(actor, optim, progress, window, algo, at),
+            "schedule": schedule.state_dict(),
+        },
         train_env=env,
     )
-    skip_nonfinite = algo.on_nonfinite == "skip"
     for rollout in collector:
         frames += rollout.numel()
         progress["episodes"] += window.add_episodes(rollout, frames - rollout.numel())
         flat = q_lambda_targets(estimator, rollout)
         with bookkeeping.at_frame(frames):
-            progress["updates"] += epochs(flat, algo, loss, optim, params, skip_nonfinite, window)
-        epsilon, lr = epsilon_at(algo, frames), lr_at(algo, frames, total)
+            progress["updates"] += epochs(flat, algo, loss, step, window)
+        lr = optim.param_groups[0]["lr"]  # the rate this rollout trained at
+        step_schedule(schedule)
+        epsilon = epsilon_at(algo, frames)
         explore.eps.copy_(world_epsilons(algo, epsilon, cfg.env.num_envs))
-        for group in optim.param_groups:
-            group["lr"] = lr
         metrics = {"train/epsilon": epsilon, "train/lr": lr}
         if books.after_batch(frames, metrics):
             break

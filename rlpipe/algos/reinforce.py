@@ -22,6 +22,7 @@ import torch
 
 from rlpipe.parts import losses, nets
 from rlpipe.parts.episodes import RECENT_EPISODES, EpisodeStacks
+from rlpipe.parts.update import UpdateStep, step_schedule
 from rlpipe.run import bookkeeping, worlds
 from rlpipe.run.evaluate import run_episodes
 from rlpipe.run.session import Algorithm
@@ -33,29 +34,25 @@ from . import on_policy
 REFERENCE_KEY = "reference/policy_iteration_return"
 
 
-def update(episodes, loss, optim, params, algo) -> dict[str, torch.Tensor]:
+def update(episodes, loss, step: UpdateStep, algo) -> dict[str, torch.Tensor]:
     """One gradient step on whole episodes (concatenated in time, ends marked by done)."""
     out = loss(episodes)  # writes advantage (standardized G_t - b) and value_target (G_t)
     entropy = loss.actor_network.get_dist(episodes).entropy().mean()
     total = out["loss_actor"] - algo.entropy_coeff * entropy
+    terms = {"loss/policy": out["loss_actor"]}
     if algo.baseline:
         total = total + algo.critic_coeff * out["loss_value"]
-    optim.zero_grad(set_to_none=True)
-    total.backward()
-    norm = torch.nn.utils.clip_grad_norm_(params, algo.max_grad_norm or float("inf"))
-    bookkeeping.refuse_nonfinite(
-        {"loss/policy": total, "train/grad_norm": norm}, "lower algo.lr or set algo.max_grad_norm"
-    )
-    optim.step()
-    metrics = {
-        "loss/policy": out["loss_actor"].detach(),
+        terms["loss/value"] = out["loss_value"]
+    if algo.entropy_coeff or algo.baseline:
+        terms["loss/entropy"] = -algo.entropy_coeff * entropy
+    metrics = step(total, terms)
+    if metrics["train/skipped_batches"] > 0:
+        return metrics
+    return {
+        **metrics,
         "train/entropy": entropy.detach(),
-        "train/grad_norm": norm.detach(),
         "train/reward_to_go": episodes["value_target"].mean(),
     }
-    if algo.baseline:
-        metrics["loss/value"] = out["loss_value"].detach()
-    return metrics
 
 
 def train(session) -> dict:
@@ -74,10 +71,13 @@ def train(session) -> dict:
         finished += stacks.push(batch)
         if len(finished) >= algo.episodes_per_update:
             with bookkeeping.at_frame(frames):
-                window.add(update(torch.cat(finished), loss, run.optim, run.params, algo))
-            progress["updates"] += 1
+                out = update(torch.cat(finished), loss, run.step, algo)
+            window.add(out)
+            progress["updates"] += int(out["train/skipped_batches"] == 0)
             finished = []
-        if run.books.after_batch(frames):
+        lr = run.optim.param_groups[0]["lr"]
+        step_schedule(run.schedule)
+        if run.books.after_batch(frames, {"train/lr": lr}):
             break
     run.collector.shutdown()
     recent = list(window.recent)

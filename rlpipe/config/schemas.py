@@ -303,6 +303,9 @@ class ReinforceConfig(Schema):
     """Entropy bonus: the loss subtracts this times the policy's mean entropy."""
     max_grad_norm: float | None = opt(None, optional(gt(0.0)))
     """Clip the gradient norm to this before each step; null: no clipping."""
+    on_nonfinite: str = opt("stop", one_of("stop", "skip"))
+    """A NaN or infinite loss or gradient: stop the run (the last checkpoint stays good) or skip
+    the update (counted in train/skipped_batches)."""
 
 
 @dataclass
@@ -322,9 +325,13 @@ class ActorCriticConfig(Schema):
     lr: float = opt(3e-4, gt(0.0))
     """Adam learning rate."""
     anneal_lr: bool = False
-    """Decay the learning rate linearly to 0 over collector.total_frames."""
+    """Decay the learning rate linearly to 0 over collector.total_frames (the batch collected
+    after b batches trains at lr (1 - b frames_per_batch / total_frames), as CleanRL's PPO)."""
     max_grad_norm: float | None = opt(0.5, optional(gt(0.0)))
     """Clip the gradient norm to this before each step; null: no clipping."""
+    on_nonfinite: str = opt("stop", one_of("stop", "skip"))
+    """A NaN or infinite loss or gradient: stop the run (the last checkpoint stays good) or skip
+    the update (counted in train/skipped_batches)."""
     normalize_advantage: bool = True
     """Standardize the advantages of each batch (A2C) or mini-batch (PPO)."""
     entropy_coeff: float = opt(0.01, ge(0.0))
