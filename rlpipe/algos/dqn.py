@@ -199,5 +199,11 @@ def finite_q_table(cfg, actor) -> dict:
     }
 
 
-ALGORITHM = Algorithm(train=train, policy=greedy_policy, discrete_actions=True)
+ALGORITHM = Algorithm(
+    train=train,
+    policy=greedy_policy,
+    discrete_actions=True,
+    remote_collection=True,
+    any_device=True,
+)
 __all__ = ["ALGORITHM", "NonFiniteError", "train", "update"]

@@ -71,16 +71,19 @@ def check_compatible(cfg: RunConfig) -> None:
             "(reinforce)",
             f"does not fit algo {cfg.algo.name} on env {cfg.env.name}",
         )
-    if cfg.eval.goal_on == "train_last_100" and algo in (DP, LEARNER):
+    if cfg.eval.goal_on == "train_last_100" and not algo.training_returns:
         raise ConfigError(
             "eval.goal_on",
             "train_last_100",
             "eval for the dynamic-programming and tabular runs (they keep no training returns)",
             f"does not fit algo {cfg.algo.name}",
         )
-    if cfg.device != "cpu" and cfg.algo.name != "dqn":
+    if cfg.device != "cpu" and not algo.any_device:
         raise ConfigError(
-            "device", cfg.device, f"cpu for algo {cfg.algo.name}", "serves algo dqn only (so far)"
+            "device",
+            cfg.device,
+            f"cpu for algo {cfg.algo.name}",
+            f"serves algo {_having('any_device')} only (so far)",
         )
     if cfg.device != "cpu" and cfg.collector.remote:
         raise ConfigError(
@@ -104,6 +107,11 @@ def check_compatible(cfg: RunConfig) -> None:
             )
     if cfg.env.name in ("lander", "walker", "gym"):  # built once: options checked on building
         _check_actions(cfg, _probe_env(cfg.env))
+
+
+def _having(capability: str) -> str:
+    """The algorithms that declare ``capability`` (for the error lines)."""
+    return ", ".join(name for name, algo in ALGOS.items() if getattr(algo, capability))
 
 
 def _continuous_walker(cfg: RunConfig) -> bool:
@@ -157,9 +165,12 @@ def _check_collection(cfg: RunConfig) -> None:
     if not c.remote:
         return
     key, value = ("collector.workers", c.workers) if c.workers > 1 else ("collector.backend", "ray")
-    if cfg.algo.name != "dqn":
+    if not ALGOS[cfg.algo.name].remote_collection:
         raise ConfigError(
-            key, value, "1 and local for algo " + cfg.algo.name, "serves algo dqn only (so far)"
+            key,
+            value,
+            "1 and local for algo " + cfg.algo.name,
+            f"serves algo {_having('remote_collection')} only (so far)",
         )
     if not c.sync and cfg.algo.train_on == "episode_end":
         raise ConfigError(

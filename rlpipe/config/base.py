@@ -37,6 +37,8 @@ class Check:
 
     test: Callable[[Any], bool]
     allowed: str
+    choices: tuple = ()
+    """one_of's values (tests check the name lists against the registries)."""
 
 
 def gt(low: float) -> Check:
@@ -59,7 +61,7 @@ def between(low: float, high: float, low_open: bool = False, high_open: bool = F
 
 
 def one_of(*choices: Any) -> Check:
-    return Check(lambda v: v in choices, "one of " + ", ".join(map(str, choices)))
+    return Check(lambda v: v in choices, "one of " + ", ".join(map(str, choices)), choices)
 
 
 def each(check: Check | None = None, kind: type = int, nonempty: bool = False) -> Check:

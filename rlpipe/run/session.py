@@ -61,6 +61,12 @@ class Algorithm:
     """Measures policy iteration on finite worlds, so eval.goal_fraction can set its goal."""
     discrete_actions: bool = False
     """Needs discrete actions (a Q-value per action)."""
+    remote_collection: bool = False
+    """Learns from batches other processes collect (collector.workers > 1, backend ray)."""
+    any_device: bool = False
+    """Its learner runs on device=cuda (or auto) as well as on the CPU."""
+    training_returns: bool = True
+    """Keeps the returns of its training episodes (what eval.goal_on=train_last_100 reads)."""
 
 
 class Session:

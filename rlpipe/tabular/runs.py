@@ -226,5 +226,12 @@ def format_tables(mdp, result: dp.TabularResult, title: str) -> str:
     return "\n".join(lines)
 
 
-DP = Algorithm(train=train_dp, policy=dp_policy, envs=worlds.FINITE_ENVS + worlds.MODEL_ENVS)
-LEARNER = Algorithm(train=train_learner, policy=learner_policy, envs=worlds.FINITE_ENVS)
+DP = Algorithm(
+    train=train_dp,
+    policy=dp_policy,
+    envs=worlds.FINITE_ENVS + worlds.MODEL_ENVS,
+    training_returns=False,
+)
+LEARNER = Algorithm(
+    train=train_learner, policy=learner_policy, envs=worlds.FINITE_ENVS, training_returns=False
+)
