@@ -65,6 +65,7 @@ def collection_rate(backend: str, workers: int, sync: bool, frames_per_batch: in
     from rlpipe.config import compose_run
     from rlpipe.parts import exploration, nets
     from rlpipe.run import worlds
+    from rlpipe.run.progress import Progress
     from rlpipe.scale import collectors
 
     cfg = compose_run(
@@ -82,7 +83,7 @@ def collection_rate(backend: str, workers: int, sync: bool, frames_per_batch: in
     env = worlds.with_episode_returns(worlds.make_env(cfg.env, seed=cfg.seed))
     actor = nets.q_actor(cfg.algo, env)
     policy = TensorDictSequential(actor, exploration.egreedy(cfg.algo, env))
-    collector = collectors.collector(cfg, env, policy, {"frames": 0})
+    collector = collectors.collector(cfg, env, policy, Progress())
     weights = collectors.WeightSync(cfg.collector, collector, policy)
     batches = iter(collector)
     try:

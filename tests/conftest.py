@@ -176,6 +176,7 @@ def check_weights_reach_workers(overrides: list[str], max_stale_batches: int):
     from rlpipe.config import compose_run
     from rlpipe.parts import exploration, nets
     from rlpipe.run import worlds
+    from rlpipe.run.progress import Progress
     from rlpipe.scale import collectors
 
     cfg = compose_run([*SCALED_RUN, *overrides]).cfg
@@ -183,7 +184,7 @@ def check_weights_reach_workers(overrides: list[str], max_stale_batches: int):
     actor = nets.q_actor(cfg.algo, env)
     explore = exploration.egreedy(cfg.algo, env)  # epsilon 1: uniformly random actions
     policy = TensorDictSequential(actor, explore)
-    collector = collectors.collector(cfg, env, policy, {"frames": 0})
+    collector = collectors.collector(cfg, env, policy, Progress())
     weights = collectors.WeightSync(cfg.collector, collector, policy)
     batches = iter(collector)
     try:

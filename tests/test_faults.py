@@ -172,6 +172,7 @@ def _assert_restores_everything(folder: Path, path: Path) -> None:
     from rlpipe.parts import exploration, losses, nets, replay
     from rlpipe.parts.episodes import Window
     from rlpipe.run import worlds
+    from rlpipe.run.progress import Progress
     from rlpipe.run.session import compose_resume
 
     cfg = compose_resume(str(folder), []).cfg
@@ -182,7 +183,7 @@ def _assert_restores_everything(folder: Path, path: Path) -> None:
     loss = losses.dqn_loss(cfg.algo, actor)
     optim = losses.optimizer(cfg.algo, loss)
     replay_buffer = replay.replay_buffer(cfg.algo, cfg.collector.total_frames)
-    progress, window = {"frames": 0, "episodes": 0, "updates": 0, "debt": 0.0}, Window()
+    progress, window = Progress(), Window()
     dqn._restore(saved, actor, loss, optim, explore, replay_buffer, progress, window)
     frames = saved["progress"]["frames"]
     again = dqn.state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, frames)

@@ -90,19 +90,19 @@ def train(session) -> dict:
     critic = nets.value_network(algo, env)
     loss = losses.actor_critic_loss(algo, actor, critic)
     run = on_policy.start(session, env, actor, critic, loss, lr_end=0.0 if algo.anneal_lr else None)
-    frames = run.progress["frames"]
     minibatches = minibatch_buffer(algo, cfg.collector.frames_per_batch)
     for batch in run.collector:
-        frames += batch.numel()
-        run.progress["episodes"] += run.window.add_episodes(batch, frames - batch.numel())
+        run.progress.frames += batch.numel()
+        frames = run.progress.frames
+        run.progress.episodes += run.window.add_episodes(batch, frames - batch.numel())
         lr = run.optim.param_groups[0]["lr"]  # the rate this batch trains at
         with bookkeeping.at_frame(frames):
-            run.progress["updates"] += update(batch, loss, run.step, algo, minibatches, run.window)
+            run.progress.updates += update(batch, loss, run.step, algo, minibatches, run.window)
         step_schedule(run.schedule)
         if run.books.after_batch(frames, {"train/lr": lr}):
             break
     run.collector.shutdown()
-    return run.books.finish(frames)
+    return run.books.finish(run.progress.frames)
 
 
 ALGORITHM = Algorithm(train=train, policy=on_policy.greedy_policy)

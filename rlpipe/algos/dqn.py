@@ -21,6 +21,7 @@ from rlpipe.parts.episodes import EpisodeStacks, Window
 from rlpipe.parts.update import UpdateStep, linear_lr, restore_schedule, step_schedule
 from rlpipe.run import bookkeeping, worlds
 from rlpipe.run.bookkeeping import NonFiniteError
+from rlpipe.run.progress import Progress
 from rlpipe.run.session import Algorithm
 from rlpipe.scale import collectors
 from rlpipe.tabular import value_iteration
@@ -71,13 +72,13 @@ def train(session) -> dict:
     loss, optim = learner.loss, learner.optim
     schedule = linear_lr(optim, algo.lr, algo.lr_end, cfg)
     stacks = EpisodeStacks() if algo.train_on == "episode_end" else None
-    progress = {"frames": session.start_frames, "episodes": 0, "updates": 0, "debt": 0.0}
+    progress = Progress(frames=session.start_frames)
     window = Window(session.solve_at)
     if session.resume_state is not None:
         with session.restoring():
             saved = session.resume_state
             _restore(saved, actor, loss, optim, explore, replay_buffer, progress, window)
-            restore_schedule(schedule, saved, progress["frames"], cfg.collector.frames_per_batch)
+            restore_schedule(schedule, saved, progress.frames, cfg.collector.frames_per_batch)
             worlds.restore_generators(env, saved)
     # n-step returns on the learner's side, after the episodes are counted from the batch's
     # own done flags (the windows' flags mark an episode's end up to n times).
@@ -85,7 +86,6 @@ def train(session) -> dict:
     policy = TensorDictSequential(actor, explore)
     collector = collectors.collector(cfg, env, policy, progress, device)
     weights = collectors.WeightSync(cfg.collector, collector, policy)
-    frames = progress["frames"]
     books = bookkeeping.Bookkeeping(
         session,
         worlds.OnDevice(actor, device),
@@ -99,14 +99,15 @@ def train(session) -> dict:
     )
 
     def step(sample) -> None:
-        with bookkeeping.at_frame(frames):
+        with bookkeeping.at_frame(progress.frames):
             out = learner.step(sample)
         window.add(out)
-        progress["updates"] += int(out["train/skipped_batches"] == 0)
+        progress.updates += int(out["train/skipped_batches"] == 0)
 
     for batch in collector:
-        frames += batch.numel()
-        progress["episodes"] += window.add_episodes(batch, frames - batch.numel())
+        progress.frames += batch.numel()
+        frames = progress.frames
+        progress.episodes += window.add_episodes(batch, frames - batch.numel())
         learning = frames > cfg.collector.init_random_frames
         if stacks is not None:
             for episode in stacks.push(batch):
@@ -117,9 +118,9 @@ def train(session) -> dict:
         else:
             replay_buffer.extend(replay.transitions(n_step(batch) if n_step else batch))
             if learning and len(replay_buffer) >= algo.batch_size:
-                progress["debt"] += algo.updates_per_batch
-                while progress["debt"] >= 1.0:
-                    progress["debt"] -= 1.0
+                progress.debt += algo.updates_per_batch
+                while progress.debt >= 1.0:
+                    progress.debt -= 1.0
                     step(replay_buffer.sample())
         _step_exploration(algo, explore, replay_buffer, batch.numel(), frames, cfg, progress)
         lr = optim.param_groups[0]["lr"]  # the rate this batch trained at
@@ -131,6 +132,7 @@ def train(session) -> dict:
         if books.after_batch(frames, metrics):
             break
     collector.shutdown()
+    frames = progress.frames
     q_table = finite_q_table(cfg, actor) if cfg.env.name in worlds.FINITE_ENVS else {}
     return books.finish(frames, q_table)
 
@@ -148,7 +150,7 @@ def state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, fra
         "loss": loss.state_dict(),
         "optimizer": optim.state_dict(),
         "epsilon": explore.eps.item(),
-        "progress": {**progress, "frames": frames},
+        "progress": {**progress.state_dict(), "frames": frames},
         "recent_returns": list(window.recent),
     }
     if cfg.checkpoint.replay_buffer:
@@ -161,8 +163,7 @@ def _restore(saved, actor, loss, optim, explore, replay_buffer, progress, window
     loss.load_state_dict(saved["loss"])
     optim.load_state_dict(saved["optimizer"])
     explore.eps.fill_(saved["epsilon"])
-    progress.update(saved["progress"])
-    progress["resumes"] = progress.get("resumes", 0) + 1
+    progress.resume_from(saved["progress"])
     window.recent.extend(saved["recent_returns"])
     if "replay" in saved:
         replay_buffer.load_state_dict(saved["replay"])
@@ -172,7 +173,7 @@ def _step_exploration(algo, explore, replay_buffer, batch_frames, frames, cfg, p
     if algo.epsilon_schedule == "linear":
         explore.step(batch_frames)
     else:  # the lecture lab's per-episode decay
-        eps = max(algo.epsilon_end, algo.epsilon_start * algo.epsilon_decay ** progress["episodes"])
+        eps = max(algo.epsilon_end, algo.epsilon_start * algo.epsilon_decay**progress.episodes)
         explore.eps.fill_(eps)
     if algo.prioritized:  # importance-sampling exponent annealed to 1 over the run
         fraction = min(frames / cfg.collector.total_frames, 1.0)

@@ -16,27 +16,27 @@ from rlpipe.parts.nets import policy_actor
 from rlpipe.parts.update import UpdateStep, linear_lr, restore_schedule
 from rlpipe.run import worlds
 from rlpipe.run.bookkeeping import Bookkeeping
+from rlpipe.run.progress import Progress
 from rlpipe.scale.collectors import collector
 
 
-def checkpoint(actor, critic, optim, schedule, progress: dict, window, frames: int) -> dict:
+def checkpoint(actor, critic, optim, schedule, progress: Progress, window, frames: int) -> dict:
     """What a policy-gradient checkpoint holds (the resumed run continues from it)."""
     return {
         "actor": actor.state_dict(),
         "critic": critic.state_dict(),
         "optimizer": optim.state_dict(),
         "schedule": schedule.state_dict(),
-        "progress": {**progress, "frames": frames},
+        "progress": {**progress.state_dict(), "frames": frames},
         "recent_returns": list(window.recent),
     }
 
 
-def restore(saved: dict, actor, critic, optim, progress: dict, window) -> None:
+def restore(saved: dict, actor, critic, optim, progress: Progress, window) -> None:
     actor.load_state_dict(saved["actor"])
     critic.load_state_dict(saved["critic"])
     optim.load_state_dict(saved["optimizer"])
-    progress.update(saved["progress"])
-    progress["resumes"] = progress.get("resumes", 0) + 1
+    progress.resume_from(saved["progress"])
     window.recent.extend(saved["recent_returns"])
 
 
@@ -58,7 +58,7 @@ class OnPolicyRun:
     """The gradient step (clipping, the non-finite policy, the optimizer step)."""
     schedule: LRScheduler
     """The learning rate over the run's frames, stepped once per collected batch."""
-    progress: dict
+    progress: Progress
     """Counters: frames, episodes, updates (restored on resume)."""
     window: Window
     collector: object
@@ -73,13 +73,13 @@ def start(session, env, actor, critic, loss, reference=None, lr_end=None) -> OnP
     params = list(loss.parameters())
     optim = torch.optim.Adam(params, lr=cfg.algo.lr)
     schedule = linear_lr(optim, cfg.algo.lr, lr_end, cfg)
-    progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
+    progress = Progress(frames=session.start_frames)
     window = Window(session.solve_at)
     if session.resume_state is not None:
         with session.restoring():
             saved = session.resume_state
             restore(saved, actor, critic, optim, progress, window)
-            restore_schedule(schedule, saved, progress["frames"], cfg.collector.frames_per_batch)
+            restore_schedule(schedule, saved, progress.frames, cfg.collector.frames_per_batch)
             worlds.restore_generators(env, saved)
     run_collector = collector(cfg, env, actor, progress)
 

@@ -23,6 +23,7 @@ from rlpipe.parts import exploration, losses, nets
 from rlpipe.parts.episodes import Window
 from rlpipe.parts.update import UpdateStep, linear_lr, restore_schedule, step_schedule
 from rlpipe.run import bookkeeping, worlds
+from rlpipe.run.progress import Progress
 from rlpipe.run.session import Algorithm
 from rlpipe.scale import collectors
 
@@ -83,17 +84,16 @@ def train(session) -> dict:
     optim = losses.optimizer(algo, loss)
     step = UpdateStep(actor.parameters(), optim, algo)
     schedule = linear_lr(optim, algo.lr, algo.lr_end, cfg)
-    progress = {"frames": session.start_frames, "episodes": 0, "updates": 0}
+    progress = Progress(frames=session.start_frames)
     window = Window(session.solve_at)
     if session.resume_state is not None:
         with session.restoring():
             _restore(session.resume_state, actor, optim, progress, window)
             restore_schedule(
-                schedule, session.resume_state, progress["frames"], cfg.collector.frames_per_batch
+                schedule, session.resume_state, progress.frames, cfg.collector.frames_per_batch
             )
             worlds.restore_generators(env, session.resume_state)
-    frames = progress["frames"]
-    explore.eps = world_epsilons(algo, epsilon_at(algo, frames), cfg.env.num_envs)
+    explore.eps = world_epsilons(algo, epsilon_at(algo, progress.frames), cfg.env.num_envs)
     collector = collectors.collector(cfg, env, TensorDictSequential(actor, explore), progress)
     books = bookkeeping.Bookkeeping(
         session,
@@ -107,11 +107,12 @@ def train(session) -> dict:
         train_env=env,
     )
     for rollout in collector:
-        frames += rollout.numel()
-        progress["episodes"] += window.add_episodes(rollout, frames - rollout.numel())
+        progress.frames += rollout.numel()
+        frames = progress.frames
+        progress.episodes += window.add_episodes(rollout, frames - rollout.numel())
         flat = q_lambda_targets(estimator, rollout)
         with bookkeeping.at_frame(frames):
-            progress["updates"] += epochs(flat, algo, loss, step, window)
+            progress.updates += epochs(flat, algo, loss, step, window)
         lr = optim.param_groups[0]["lr"]  # the rate this rollout trained at
         step_schedule(schedule)
         epsilon = epsilon_at(algo, frames)
@@ -120,7 +121,7 @@ def train(session) -> dict:
         if books.after_batch(frames, metrics):
             break
     collector.shutdown()
-    return books.finish(frames)
+    return books.finish(progress.frames)
 
 
 def _check(cfg) -> None:
@@ -149,7 +150,7 @@ def state(actor, optim, progress, window, algo, frames) -> dict:
         "actor": actor.state_dict(),
         "optimizer": optim.state_dict(),
         "epsilon": epsilon_at(algo, frames),
-        "progress": {**progress, "frames": frames},
+        "progress": {**progress.state_dict(), "frames": frames},
         "recent_returns": list(window.recent),
     }
 
@@ -157,8 +158,7 @@ def state(actor, optim, progress, window, algo, frames) -> dict:
 def _restore(saved, actor, optim, progress, window) -> None:
     actor.load_state_dict(saved["actor"])
     optim.load_state_dict(saved["optimizer"])
-    progress.update(saved["progress"])
-    progress["resumes"] = progress.get("resumes", 0) + 1
+    progress.resume_from(saved["progress"])
     window.recent.extend(saved["recent_returns"])
 
 

@@ -63,17 +63,18 @@ def train(session) -> dict:
     critic = nets.value_network(algo, env) if algo.baseline else nets.zero_value(env)
     loss = losses.reinforce_loss(algo, actor, critic)
     run = on_policy.start(session, env, actor, critic, loss, reference)
-    progress, window, frames = run.progress, run.window, run.progress["frames"]
+    progress, window = run.progress, run.window
     stacks, finished = EpisodeStacks(), []
     for batch in run.collector:
-        frames += batch.numel()
-        progress["episodes"] += window.add_episodes(batch, frames - batch.numel())
+        progress.frames += batch.numel()
+        frames = progress.frames
+        progress.episodes += window.add_episodes(batch, frames - batch.numel())
         finished += stacks.push(batch)
         if len(finished) >= algo.episodes_per_update:
             with bookkeeping.at_frame(frames):
                 out = update(torch.cat(finished), loss, run.step, algo)
             window.add(out)
-            progress["updates"] += int(out["train/skipped_batches"] == 0)
+            progress.updates += int(out["train/skipped_batches"] == 0)
             finished = []
         lr = run.optim.param_groups[0]["lr"]
         step_schedule(run.schedule)
@@ -83,7 +84,7 @@ def train(session) -> dict:
     recent = list(window.recent)
     full = len(recent) == RECENT_EPISODES
     return run.books.finish(
-        frames, {"train/return_last_100": sum(recent) / len(recent)} if full else {}
+        progress.frames, {"train/return_last_100": sum(recent) / len(recent)} if full else {}
     )
 
 

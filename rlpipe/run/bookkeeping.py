@@ -16,6 +16,7 @@ from torchrl.envs import EnvBase
 from rlpipe.config import RlpipeError
 
 from . import worlds
+from .progress import Progress
 from .protocol import Protocol
 
 
@@ -83,8 +84,8 @@ class Bookkeeping:
     protocol.py), a checkpoint every ``checkpoint.every_frames``; and whether to stop (the goal
     confirmed with ``eval.stop_at_goal``, a signal, ``total_frames``).
 
-    ``progress`` is the loop's own counter dict ("frames", "episodes", "updates", ...), read
-    when logging; ``state(frames)`` builds the checkpoint, to which the generators of
+    ``progress`` is the loop's own counters (run.progress.Progress), read when logging;
+    ``state(frames)`` builds the checkpoint, to which the generators of
     ``train_env`` (the learner's own training worlds; None when workers collect) are added, so
     that a resumed run continues their episode stream.
     """
@@ -94,7 +95,7 @@ class Bookkeeping:
         session,
         actor,
         window,
-        progress: dict,
+        progress: Progress,
         state: Callable[[int], dict],
         train_env: EnvBase | None = None,
         reference: dict | None = None,
@@ -104,12 +105,12 @@ class Bookkeeping:
         self._state = state
         self.reference = reference or {}
         self.protocol = Protocol(session, self.state)
-        self.schedule = Schedule(session.cfg, progress["frames"])
+        self.schedule = Schedule(session.cfg, progress.frames)
         crossing = session.first_crossing
         if "solved/episodes" in crossing:  # a resumed run: solved before
             window.solved = (crossing["solved/episodes"], crossing["solved/frames"])
         self.solved_seen = window.solved is not None
-        self.tick, self.tick_frames = time.perf_counter(), progress["frames"]
+        self.tick, self.tick_frames = time.perf_counter(), progress.frames
         self.validated_at: int | None = None
 
     def state(self, frames: int) -> dict:
@@ -127,8 +128,8 @@ class Bookkeeping:
             row = {
                 **self.window.flush(),
                 **(metrics or {}),
-                "train/updates": self.progress["updates"],
-                "train/episodes": self.progress["episodes"],
+                "train/updates": self.progress.updates,
+                "train/episodes": self.progress.episodes,
                 "time/fps": (frames - self.tick_frames) / (now - self.tick),
             }
             session.log(row, frames)
@@ -162,7 +163,7 @@ class Bookkeeping:
             self.protocol.confirm(self.actor, frames, self._extra())
 
     def _extra(self) -> dict:
-        return {"train/episodes": self.progress["episodes"]}  # for goal/episodes
+        return {"train/episodes": self.progress.episodes}  # for goal/episodes
 
     def finish(self, frames: int, extra: dict | None = None) -> dict:
         """The final checkpoint, a validation of the final policy (it may be the best), and
@@ -178,7 +179,7 @@ class Bookkeeping:
             **final,
             **self.reference,
             "train/frames": frames,
-            "train/updates": self.progress["updates"],
-            "train/episodes": self.progress["episodes"],
+            "train/updates": self.progress.updates,
+            "train/episodes": self.progress.episodes,
             **(extra or {}),
         }

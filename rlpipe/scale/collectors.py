@@ -153,17 +153,18 @@ flags every step; bench.bench_lander_env measures the Collector with these optio
 
 
 def collector(
-    cfg, env: EnvBase, policy: nn.Module, progress: dict, device: torch.device | None = None
+    cfg, env: EnvBase, policy: nn.Module, progress, device: torch.device | None = None
 ) -> BaseCollector:
-    """A Collector for the frames still to collect (``progress["frames"]``: a resumed run
+    """A Collector for the frames still to collect (``progress.frames``, a run.progress.Progress:
+    a resumed run
     continues the count): in this process on ``env`` (collector.workers=1, backend local), else
     on K workers' own envs (remote_collector: local processes or Ray actors). ``device``: where
     the policy runs and the batches are stored, the env stepping on the CPU (in process only)."""
-    c, start_frames = cfg.collector, progress["frames"]
+    c, start_frames = cfg.collector, progress.frames
     remaining = max(c.total_frames - start_frames, c.frames_per_batch)
     init_random_frames = max(c.init_random_frames - start_frames, 0)
     if c.remote:
-        resumes = progress.get("resumes", 0)
+        resumes = progress.resumes
         return remote_collector(cfg, policy, remaining, init_random_frames, resumes)
     devices = {}
     if device is not None and device.type != "cpu":
