@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import pytest
 import torch
+from tensordict import TensorDict
 
 from rlpipe.algos import actor_critic, dqn, reinforce
 from rlpipe.config import compose_run
@@ -162,3 +163,29 @@ def test_a_constant_rate_and_the_annealing_to_zero():
     assert rates == pytest.approx([0.5 * (1 - b / 10) for b in range(10)])
     assert rates[-1] > 0
     assert isinstance(annealed, torch.optim.lr_scheduler.LRScheduler)
+
+
+def test_the_window_logs_the_spread_of_the_actions_and_the_q_values():
+    """What a diagnosis of a collapsed policy or a runaway bootstrap reads in metrics.csv."""
+    from rlpipe.parts.episodes import Window
+
+    window = Window()
+    for actions in ([0, 0, 0, 1], [0, 0, 2, 0]):  # 6 of 8 actions are 0
+        batch = TensorDict(
+            {
+                "action": torch.tensor(actions),
+                "action_value": torch.tensor([[1.0, 3.0, 0.0]] * 4),
+                "next": {
+                    "done": torch.zeros(4, 1, dtype=torch.bool),
+                    "episode_reward": torch.zeros(4, 1),
+                },
+            },
+            [4],
+        )
+        window.add_episodes(batch)
+    out = window.flush()
+    share = torch.tensor([6, 1, 1], dtype=torch.float64) / 8
+    assert out["train/action_top_share"] == pytest.approx(0.75)
+    assert out["train/action_entropy"] == pytest.approx(float(-(share * share.log()).sum()))
+    assert out["train/q_max"] == pytest.approx(3.0)
+    assert "train/action_entropy" not in window.flush()  # counted afresh after each row

@@ -29,6 +29,7 @@ class Window:
         self.recent: deque[float] = deque(maxlen=RECENT_EPISODES)
         self.solve_at, self.solved = solve_at, None
         self.episodes = 0
+        self.action_counts: torch.Tensor | None = None
 
     def add(self, metrics: dict) -> None:
         for key, value in metrics.items():
@@ -36,7 +37,9 @@ class Window:
 
     def add_episodes(self, batch, frames_before: int = 0) -> int:
         """Record the episodes that end in ``batch`` (collected after ``frames_before``
-        frames); returns how many did."""
+        frames), and what the batch's actions and Q-values say (``add_actions``); returns how
+        many episodes ended."""
+        self.add_actions(batch)
         done = batch["next", "done"].squeeze(-1)
         count = int(done.sum())
         if count:
@@ -53,6 +56,28 @@ class Window:
             if ("next", "success") in keys:
                 self.successes += batch["next", "success"].squeeze(-1)[done].tolist()
         return count
+
+    def add_actions(self, batch) -> None:
+        """Discrete actions: counted, for the spread of the actions the behaviour policy took
+        (``train/action_entropy`` in nats, ``train/action_top_share``: a collapse to one action
+        shows in both); Q-values (DQN, PQN): the batch's mean max_a Q(s, a) (``train/q_max``,
+        the learner's own estimate of the return, which runs away when the bootstrap does; 0 while
+        the collector takes its random frames, which fill the policy's outputs with zeros)."""
+        action = batch.get("action", None)
+        if action is not None and not action.dtype.is_floating_point:
+            frames = batch["next", "done"].numel()
+            index = action.reshape(-1) if action.numel() == frames else action.argmax(-1)
+            counts = torch.bincount(index.reshape(-1).long())
+            if self.action_counts is not None:
+                size = max(len(counts), len(self.action_counts))
+                counts = torch.nn.functional.pad(counts, (0, size - len(counts)))
+                counts += torch.nn.functional.pad(
+                    self.action_counts, (0, size - len(self.action_counts))
+                )
+            self.action_counts = counts
+        values = batch.get("action_value", None)
+        if values is not None:
+            self.add({"train/q_max": values.max(-1).values.mean()})
 
     def _check_solved(self, batch, done, frames_before: int) -> None:
         """Add the batch's episodes to the last 100 in the order they ended, checking the
@@ -86,7 +111,13 @@ class Window:
             out["train/success_rate"] = float(np.mean(self.successes))
         if (mean := self.recent_mean()) is not None:
             out["train/return_last_100"] = mean
+        if self.action_counts is not None:
+            share = self.action_counts.double() / self.action_counts.sum()
+            nonzero = share[share > 0]
+            out["train/action_entropy"] = float(-(nonzero * nonzero.log()).sum())
+            out["train/action_top_share"] = float(share.max())
         self.values, self.returns, self.lengths, self.successes = {}, [], [], []
+        self.action_counts = None
         return out
 
 
