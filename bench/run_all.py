@@ -20,6 +20,7 @@ BENCHMARKS = [
     "bench.dqn_variants",
     "bench.dqn_goals",
     "bench.learner",
+    "bench.time_budget",
     "bench.paper_ladder",
     "bench.lab",
     "bench.pg_learning",
