@@ -73,7 +73,7 @@ def budget(raw: Path, rate: float) -> dict[str, float]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--rate", type=float, default=50.0, help="py-spy samples per second")
+    parser.add_argument("--rate", type=int, default=50, help="py-spy samples per second")
     parser.add_argument("--no-write", action="store_true", help="print, write nothing")
     parser.add_argument("overrides", nargs="*", help="more overrides of the run")
     args = parser.parse_args(argv)
