@@ -1,5 +1,7 @@
-"""Faults a run survives, each with the real `rlpipe` command in a subprocess: kill -9 and resume,
-a kill during a checkpoint write, SIGINT/SIGTERM, NaN losses, a full disk, an unreachable W&B."""
+"""Faults a run survives, each dealt to the real `rlpipe` command in a subprocess: kill -9 and
+resume, a kill during a checkpoint write, SIGINT/SIGTERM, NaN losses, a full disk, an unreachable
+W&B. What only reads what a fault left (the resumes, the uninterrupted references, a run that
+skips its NaN batches) runs in this process: the CLI is the same, a process's start is not."""
 
 from __future__ import annotations
 
@@ -128,8 +130,7 @@ def test_kill_9_then_resume_continues_from_the_last_checkpoint(tmp_path):
     )
     expected = {int(r["step"]): r for r in rows(reference / "metrics.csv")}
 
-    result = run("train", f"resume={folder}", f"collector.total_frames={total}", cwd=tmp_path)
-    assert result.returncode == 0, result.stderr
+    assert cli("train", f"resume={folder}", f"collector.total_frames={total}") == 0
     after = rows(folder / "metrics.csv")
     logged = [int(r["step"]) for r in after]
     # No duplicate and no missing step: the same logging grid as the uninterrupted run.
@@ -235,8 +236,7 @@ def test_pqn_kill_9_then_resume_continues_its_schedules_and_optimizer(tmp_path):
     assert saved < 4096
     assert cli("train", *PQN, f"run_dir={reference}") == 0
     expected = {int(r["step"]): r for r in rows(reference / "metrics.csv")}
-    result = run("train", f"resume={folder}", cwd=tmp_path)
-    assert result.returncode == 0, result.stderr
+    assert cli("train", f"resume={folder}") == 0
     after = rows(folder / "metrics.csv")
     assert [int(r["step"]) for r in after] == sorted(expected)
     resumed = [r for r in after if int(r["step"]) > saved and r.get("train/epsilon")]
@@ -293,8 +293,7 @@ def test_kill_during_a_checkpoint_write_keeps_the_previous_one(tmp_path):
         torch.load(partial[0], weights_only=False)
 
     total = payload["frames"] + 2048
-    result = run("train", f"resume={folder}", f"collector.total_frames={total}", cwd=tmp_path)
-    assert result.returncode == 0, result.stderr
+    assert cli("train", f"resume={folder}", f"collector.total_frames={total}") == 0
     assert not list(ckpts.glob(".step_*.tmp"))
     assert checkpoint.load(checkpoint.latest(ckpts))["frames"] >= total
     assert json.loads((folder / "summary.json").read_text())["train/frames"] >= total
@@ -319,8 +318,7 @@ def test_a_kill_before_any_step_checkpoint_resumes_from_the_best_one(tmp_path):
     assert newest.name.startswith("best_")
     saved = checkpoint.load(newest)["frames"]
     assert 512 <= saved < 2048
-    result = run("train", f"resume={folder}", cwd=tmp_path)
-    assert result.returncode == 0, result.stderr
+    assert cli("train", f"resume={folder}") == 0
     assert cli("train", *args, f"run_dir={reference}") == 0
     logged = steps(folder / "metrics.csv")
     assert logged == steps(reference / "metrics.csv")  # forward only, none lost or repeated
@@ -388,15 +386,8 @@ def test_nonfinite_loss_stops_naming_step_and_metric(tmp_path):
 
 def test_nonfinite_loss_skips_the_batch_when_asked(tmp_path):
     folder = tmp_path / "run"
-    result = run(
-        "train",
-        *NAN_DQN,
-        f"run_dir={folder}",
-        "algo.on_nonfinite=skip",
-        "collector.total_frames=2048",
-        cwd=tmp_path,
-    )
-    assert result.returncode == 0, result.stderr
+    assert cli("train", *NAN_DQN, f"run_dir={folder}", "algo.on_nonfinite=skip",
+               "collector.total_frames=2048") == 0  # fmt: skip
     skipped = [float(r["train/skipped_batches"] or 0) for r in rows(folder / "metrics.csv")]
     assert max(skipped) > 0
     assert json.loads((folder / "summary.json").read_text())["train/frames"] >= 2048
