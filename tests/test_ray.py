@@ -1,7 +1,9 @@
-"""collector.backend=ray and sweep.backend=ray on a local Ray instance (loopback, 2 CPUs, a
-small object store): 2 remote collectors (TorchRL's RayCollector) train a tiny lander_dqn end
-to end with the learner's weights pushed to them, and a 2-job sweep runs as Ray tasks. Skipped
-where Ray is not installed (it is the extra rlpipe[distributed]; CI installs it)."""
+"""collector.backend=ray, sweep.backend=ray and tune.backend=ray on a local Ray instance started
+as rlpipe starts one (loopback, this machine's CPUs but at least 2, a small object store): 2
+remote collectors (TorchRL's RayCollector) train a tiny lander_dqn end to end with the learner's
+weights pushed to them, a 2-job sweep runs as Ray tasks, and so do a search's 2 parallel trial
+workers. Skipped where Ray is not installed (it is the extra rlpipe[distributed]; CI installs
+it)."""
 
 from __future__ import annotations
 
@@ -13,21 +15,18 @@ import pytest
 ray = pytest.importorskip("ray", reason="Ray is not installed (pip install 'rlpipe[distributed]')")
 
 from conftest import SCALED_RUN, check_weights_reach_workers, cli  # noqa: E402
-
-OBJECT_STORE = 100 * 2**20
+from rlpipe.scale.collectors import ray_init_config  # noqa: E402
 
 
 @pytest.fixture(scope="module", autouse=True)
 def local_ray():
-    """One Ray instance for the module; rlpipe uses a Ray already started in its process and
-    leaves it running, so this fixture is the one that stops it."""
-    ray.init(
-        num_cpus=2,
-        include_dashboard=False,
-        object_store_memory=OBJECT_STORE,
-        log_to_driver=False,
-        _node_ip_address="127.0.0.1",
-    )
+    """One Ray instance for the module, started with the arguments rlpipe starts its own with
+    (no address: a local instance); rlpipe uses a Ray already started in its process and leaves
+    it running, so this fixture is the one that stops it. One instance, and its worker processes
+    (Ray reuses a task's worker for later tasks), serve every test here."""
+    config = ray_init_config(None, min_cpus=2)
+    assert "address" not in config, "RAY_ADDRESS is set: these tests start a local Ray"
+    ray.init(**config)
     yield
     ray.shutdown()
     assert not ray.is_initialized()
@@ -66,3 +65,11 @@ def test_a_two_job_sweep_runs_as_ray_tasks(tmp_path, capsys):
         assert f"seed: {seed}\n" in (root / str(seed) / "config.yaml").read_text()
     out = capsys.readouterr().out
     assert "[sweep 2/2]" in out and "exit 0: experiment=lander_dqn seed=" in out
+
+
+def test_parallel_trials_share_one_study_as_ray_tasks(in_tmp):
+    """`rlpipe tune tune.jobs=2 tune.backend=ray`: its two workers are Ray tasks."""
+    from test_tune import parallel_search
+
+    parallel_search(in_tmp, "ray")
+    assert ray.is_initialized()  # the module's instance, left as it was found

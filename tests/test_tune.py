@@ -5,6 +5,8 @@ the protocol does; pruning from reported validations; `rlpipe report TUNE_DIR`."
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import os
 import signal
@@ -17,7 +19,7 @@ import optuna
 import pytest
 import yaml
 
-from conftest import cli, rlpipe
+from conftest import cli
 from rlpipe.run import checkpoint
 
 FRAMES, EVERY = 10000, 2500
@@ -183,14 +185,17 @@ def killed_and_resumed(tmp_path_factory):
         assert process.wait(timeout=30) == -signal.SIGKILL
     finally:
         process.kill()
-    resumed = rlpipe("tune", f"resume={root}", cwd=tmp)
-    return tmp, root, before, resumed
+    # the resume runs here: the process that matters is the one killed
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code = cli("tune", f"resume={root}")
+    return tmp, root, before, (code, out.getvalue())
 
 
 def test_a_killed_search_resumes_without_losing_a_finished_trial(killed_and_resumed):
-    tmp, root, before, resumed = killed_and_resumed
-    assert resumed.returncode == 0, resumed.stderr[-2000:]
-    assert "trial 1 was cut off: it runs again" in resumed.stdout
+    tmp, root, before, (code, out) = killed_and_resumed
+    assert code == 0, out[-2000:]
+    assert "trial 1 was cut off: it runs again" in out
     assert len(before) == 1 and 0 in before  # trial 0 was done when the kill came
     after = _completed(root)
     assert after[0] == before[0]  # the finished trial is kept as it was
@@ -209,8 +214,7 @@ def test_best_yaml_is_a_preset_rlpipe_train_runs(killed_and_resumed):
     study = optuna.load_study(study_name=root.name, storage=f"sqlite:///{root / 'study.db'}")
     assert preset["about"]["trial"] == study.best_trial.number
     assert preset["about"]["objective"] == study.best_value
-    done = rlpipe("train", f"preset={root / 'best.yaml'}", "run_dir=again", cwd=tmp)
-    assert done.returncode == 0, done.stderr[-2000:]
+    assert cli("train", f"preset={root / 'best.yaml'}", f"run_dir={tmp / 'again'}") == 0
     config = yaml.safe_load((tmp / "again" / "config.yaml").read_text())
     assert config["algo"]["lr"] == pytest.approx(study.best_params["algo.lr"])
     assert config["algo"]["epsilon_decay_frames"] == study.best_params["algo.epsilon_decay_frames"]
@@ -227,25 +231,14 @@ def test_report_of_a_search(killed_and_resumed, capsys):
     assert "## Parameter importances" in report and "`algo.lr`" in report
 
 
-@pytest.mark.parametrize("backend", ["local", "ray"])
-def test_parallel_trials_share_one_study(backend, tmp_path):
-    """tune.jobs=2: two workers (processes here, or Ray tasks) on the one SQLite study."""
-    if backend == "ray":
-        pytest.importorskip("ray")
-    (tmp_path / "space.yaml").write_text(yaml.safe_dump(SPACE))
-    root = tmp_path / "search"
-    done = rlpipe(
-        "tune",
-        *SEARCH,
-        f"collector.total_frames={FRAMES // 2}",
-        "tune.trials=3",
-        "tune.jobs=2",
-        f"tune.backend={backend}",
-        "tune.space=space.yaml",
-        f"run_dir={root}",
-        cwd=tmp_path,
-    )
-    assert done.returncode == 0, done.stderr[-3000:]
+def parallel_search(folder: Path, backend: str) -> None:
+    """tune.jobs=2: two workers (processes, or Ray tasks) on the one SQLite study. The search
+    runs in this process; its workers are processes of their own (spawned, or Ray's)."""
+    (folder / "space.yaml").write_text(yaml.safe_dump(SPACE))
+    root = folder / "search"
+    assert cli("tune", *SEARCH, f"collector.total_frames={FRAMES // 2}", "tune.trials=3",
+               "tune.jobs=2", f"tune.backend={backend}", f"tune.space={folder / 'space.yaml'}",
+               f"run_dir={root}") == 0  # fmt: skip
     study = optuna.load_study(study_name=root.name, storage=f"sqlite:///{root / 'study.db'}")
     finished = [t for t in study.trials if t.state.name in ("COMPLETE", "PRUNED")]
     assert len(finished) >= 3 and len(study.trials) <= 4  # at most one started past the count
@@ -253,6 +246,11 @@ def test_parallel_trials_share_one_study(backend, tmp_path):
     for trial in finished:
         assert (root / "trials" / str(trial.number) / "summary.json").is_file()
     assert (root / "best.yaml").is_file() and not (root / "tune.lock").exists()
+
+
+def test_parallel_trials_share_one_study(in_tmp):
+    """Two worker processes; the same on Ray tasks: test_ray.py (on its module's Ray)."""
+    parallel_search(in_tmp, "local")
 
 
 def test_a_search_that_still_runs_is_not_resumed_twice(killed_and_resumed, capsys):
