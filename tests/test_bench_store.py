@@ -104,29 +104,33 @@ def test_run_many_ends_with_one_line_while_another_process_holds_a_run(tmp_path,
         live.wait()
 
 
-def test_a_bench_rerun_reuses_its_stored_real_runs(tmp_path):
-    """bench.pg_learning on one tiny real walker run, twice: the second trains nothing."""
+def test_a_bench_rerun_reuses_its_stored_real_runs(tmp_path, monkeypatch, capsys):
+    """bench.pg_learning on one tiny real walker run, twice: the second trains nothing. The
+    bench runs here (its main, as `python -m bench.pg_learning` runs it); its run is a real
+    `rlpipe train` process, as always."""
+    from bench import pg_learning
     from conftest import REPO
 
-    command = [
-        sys.executable, "-m", "bench.pg_learning", "--seeds", "1",
-        "--experiments", "walker_reinforce", "--no-write",
+    argv = [
+        "pg_learning", "--seeds", "1", "--experiments", "walker_reinforce", "--no-write",
         "--override", "walker_reinforce:collector.total_frames=1000",
     ]  # fmt: skip
-    env = {**os.environ, "RLPIPE_BENCH_RAW": str(tmp_path)}
-    first = subprocess.run(command, cwd=REPO, env=env, capture_output=True, text=True)
-    assert first.returncode == 0, first.stderr[-2000:]
+    monkeypatch.setenv("RLPIPE_BENCH_RAW", str(tmp_path))
+    monkeypatch.setattr(sys, "argv", argv)
+    monkeypatch.chdir(REPO)
+    pg_learning.main()
+    first = capsys.readouterr()
     (stored,) = (tmp_path / "pg_learning").glob("walker_reinforce-seed0-*.json")
-    assert "[pg_learning] walker_reinforce-seed0-" in first.stdout  # it ran
-    again = subprocess.run(command, cwd=REPO, env=env, capture_output=True, text=True)
-    assert again.returncode == 0, again.stderr[-2000:]
-    assert "[pg_learning] walker_reinforce" not in again.stdout  # reused, not rerun
+    assert "[pg_learning] walker_reinforce-seed0-" in first.out  # it ran
+    pg_learning.main()
+    again = capsys.readouterr()
+    assert "[pg_learning] walker_reinforce" not in again.out  # reused, not rerun
 
     def seed_rows(out: str) -> list[str]:  # the per-seed table: | seed | test return | ...
         return [line for line in out.splitlines() if line.startswith("| 0 | ")]
 
-    assert len(seed_rows(first.stdout)) == 1
-    assert seed_rows(again.stdout) == seed_rows(first.stdout)  # the same run, reported again
+    assert len(seed_rows(first.out)) == 1
+    assert seed_rows(again.out) == seed_rows(first.out)  # the same run, reported again
     assert stored.exists()
 
 
