@@ -3,7 +3,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import json
 import shlex
 import subprocess
@@ -13,7 +15,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import cli, rlpipe
+from conftest import cli
 from rlpipe.run import checkpoint
 
 
@@ -38,20 +40,23 @@ def _wandb_records(run_dir: Path) -> list[dict]:
 
 @pytest.fixture(scope="module")
 def learner_run(tmp_path_factory):
+    """A Q-learning run with its W&B offline files, trained in this process from the folder
+    above it (as `rlpipe train` from a shell there); its stdout kept in train.stdout."""
     folder = tmp_path_factory.mktemp("runs") / "rover"
-    result = rlpipe(
-        "train",
-        "experiment=mars_rover_q_learning",
-        f"run_dir={folder}",
-        "collector.total_frames=3000",
-        "checkpoint.every_frames=1000",
-        "logger.every_frames=500",
-        "eval.every_frames=1000",
-        "logger.wandb.tags=[test,rover]",
-        cwd=folder.parent,
-    )
-    assert result.returncode == 0, result.stderr
-    (folder.parent / "train.stdout").write_text(result.stdout)
+    out = io.StringIO()
+    with contextlib.chdir(folder.parent), contextlib.redirect_stdout(out):
+        code = cli(
+            "train",
+            "experiment=mars_rover_q_learning",
+            f"run_dir={folder}",
+            "collector.total_frames=3000",
+            "checkpoint.every_frames=1000",
+            "logger.every_frames=500",
+            "eval.every_frames=1000",
+            "logger.wandb.tags=[test,rover]",
+        )
+    assert code == 0, out.getvalue()[-2000:]
+    (folder.parent / "train.stdout").write_text(out.getvalue())
     return folder
 
 
