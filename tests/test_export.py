@@ -197,14 +197,14 @@ def test_record_and_play_need_the_lander(runs, capsys):
     assert "needs a MuJoCo env" in capsys.readouterr().err
 
 
-def test_play_without_a_display_is_one_line(runs, tmp_path):
-    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    exe = Path(sys.executable).with_name("rlpipe")
-    done = subprocess.run(
-        [str(exe), "play", str(runs / "dqn")], capture_output=True, text=True, env=env, timeout=300
-    )
-    assert done.returncode == 2
-    assert done.stderr.strip().splitlines() == [
+def test_play_without_a_display_is_one_line(runs, monkeypatch, capsys):
+    # in-process: play reads the display variables when it is called (a real process's
+    # stderr holding nothing else: test_report's and test_bad_input's real-process tests)
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    capsys.readouterr()
+    assert cli("play", str(runs / "dqn")) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [
         "rlpipe: error: rlpipe play needs a display (DISPLAY is not set); allowed: a desktop "
         "session or ssh -X, or `rlpipe record RUN_DIR` for an mp4 of the same episodes"
     ]
