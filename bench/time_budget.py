@@ -32,6 +32,15 @@ EXPERIMENT = "lander_dqn"
 COMMAND = ".venv/bin/python -m bench.time_budget"
 PARTS = [
     # (part, any of these substrings in a frame of the stack), most specific first
+    (
+        "torch.compile compiling",
+        [
+            "torch/_inductor/compile_fx.py",
+            "convert_frame.py",
+            "torch/_inductor/codecache.py",
+            "torch/_inductor/async_compile",
+        ],
+    ),
     ("video", ["rlpipe/run/video.py", "render (", "imageio"]),
     ("evaluation", ["rlpipe/run/evaluate.py"]),
     ("checkpoints", ["rlpipe/run/checkpoint.py"]),
@@ -41,7 +50,17 @@ PARTS = [
     ("optimizer step", ["torch/optim/"]),
     ("backward", ["backward (torch/", "torch/autograd/"]),
     ("gradient clipping", ["clip_grad"]),
-    ("loss forward", ["rlpipe/parts/losses.py", "torchrl/objectives/dqn.py", "loss_value"]),
+    (
+        "loss forward",
+        [
+            "rlpipe/parts/losses.py",
+            "torchrl/objectives/dqn.py",
+            "loss_value",
+            "torch/_dynamo/",
+            "torch/_functorch/",
+            "torch/_inductor/",
+        ],
+    ),
     ("replay sampling", ["sample (torchrl/data/replay_buffers"]),
     ("replay extend", ["extend (torchrl/data/replay_buffers", "transitions (rlpipe"]),
     ("n-step windows", ["NStepReturns", "__call__ (rlpipe/parts/replay.py"]),
@@ -61,11 +80,13 @@ def part_of(stack: str) -> str:
 
 
 def budget(raw: Path, rate: float) -> dict[str, float]:
-    """Seconds per part from py-spy's raw (collapsed) output: ``frame;frame;... count``."""
+    """Seconds per part of the run's main thread from py-spy's raw (collapsed) output,
+    ``frame;frame;... count`` (the main thread's stacks start at the console script's
+    ``<module>``; other threads', idle all along, at ``threading.py``)."""
     seconds: dict[str, float] = collections.Counter()
     for line in raw.read_text().splitlines():
         stack, _, count = line.rpartition(" ")
-        if stack and count.isdigit():
+        if stack.startswith("<module> (") and count.isdigit():
             seconds[part_of(stack)] += int(count) / rate
     return dict(seconds)
 
@@ -104,7 +125,8 @@ def main(argv: list[str] | None = None) -> int:
     rows.append(["all sampled", f"{sampled:.1f}", "100%"])
     body = (
         f"One `{EXPERIMENT}` run, seed {args.seed}, as `make train` runs it (videos included), "
-        f"under py-spy at {args.rate:g} Hz (wall-clock samples, idle included): {wall:.0f} s "
+        f"under py-spy at {args.rate:g} Hz (wall-clock samples of its main thread, idle "
+        f"included): {wall:.0f} s "
         f"from the command to its end, load average {load:.2f} at the start. Each sample is "
         "put in the first part its stack reaches, from the most specific (bench/time_budget.py, "
         "PARTS).\n\n" + markdown_table(["part", "seconds", "share"], rows)
