@@ -1,4 +1,4 @@
-"""Same seed and config: the same metrics.csv, also from a fresh process; another seed: another
+"""Same seed and config: the same metrics.csv, also from another process; another seed: another
 run. One short run of each algorithm family (the tabular learners are in test_runs.py).
 
 Columns ``time/*`` (wall-clock: fps, elapsed seconds) are excluded: no seed can fix them."""
@@ -6,11 +6,15 @@ Columns ``time/*`` (wall-clock: fps, elapsed seconds) are excluded: no seed can 
 from __future__ import annotations
 
 import csv
+import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
-from conftest import cli, rlpipe
+from conftest import cli
 
 TINY = [
     "logger.wandb.mode=disabled",
@@ -78,6 +82,54 @@ FAMILIES = {
 }
 
 
+FRESH = """
+import json, os, sys, traceback
+from rlpipe.cli import main  # `rlpipe train`'s imports, paid once for every family
+codes = {}
+for family, args in json.loads(sys.argv[1]).items():
+    pid = os.fork()
+    if pid == 0:  # a process of its own, in the state `rlpipe train` has after its imports
+        try:
+            code = main(["train", *args])
+        except BaseException:
+            traceback.print_exc()
+            code = 1
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    codes[family] = os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
+print(json.dumps(codes))
+"""
+"""Trains each family's seed-0 run in a process of its own: one fresh Python imports rlpipe (the
+torch, tensordict and torchrl imports cost seconds a process) and forks a child per family."""
+
+
+def _args(family: str) -> list[str]:
+    return [*FAMILIES[family], *TINY]
+
+
+@pytest.fixture(scope="module")
+def fresh(request, tmp_path_factory) -> dict:
+    """The seed-0 run of each family this session tests, each in a process other than the
+    tests' (the children of one new process): their exit codes by family, the folder holding a
+    run per family, and the stderr of them all."""
+    mine = [item for item in request.session.items if item.module is request.module]
+    wanted = {item.callspec.params["family"] for item in mine if hasattr(item, "callspec")}
+    root = tmp_path_factory.mktemp("fresh")
+    runs = {f: [*_args(f), f"run_dir={root / f}", "seed=0"] for f in FAMILIES if f in wanted}
+    done = subprocess.run(
+        [sys.executable, "-c", FRESH, json.dumps(runs)],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env=os.environ,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    codes = json.loads(done.stdout.strip().splitlines()[-1])
+    return {"codes": codes, "root": root, "stderr": done.stderr}
+
+
 def _metrics(folder: Path) -> list[dict]:
     with open(folder / "metrics.csv", newline="") as handle:
         return [
@@ -87,13 +139,13 @@ def _metrics(folder: Path) -> list[dict]:
 
 
 @pytest.mark.parametrize("family", FAMILIES)
-def test_same_seed_same_metrics_other_seed_different(family, tmp_path):
-    args = [*FAMILIES[family], *TINY]
+def test_same_seed_same_metrics_other_seed_different(family, tmp_path, fresh):
+    args = _args(family)
     assert cli("train", *args, f"run_dir={tmp_path / 'a'}", "seed=0") == 0
-    again = rlpipe("train", *args, f"run_dir={tmp_path / 'b'}", "seed=0", cwd=tmp_path)
-    assert again.returncode == 0, again.stderr
+    assert fresh["codes"][family] == 0, fresh["stderr"][-3000:]
     assert cli("train", *args, f"run_dir={tmp_path / 'c'}", "seed=1") == 0
     first = _metrics(tmp_path / "a")
     assert len(first) > 1
-    assert first == _metrics(tmp_path / "b")  # another process: nothing rides on process state
+    # another process (a fresh one's child): nothing rides on process state
+    assert first == _metrics(fresh["root"] / family)
     assert first != _metrics(tmp_path / "c")
