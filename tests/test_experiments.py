@@ -12,6 +12,7 @@ from filelock import FileLock
 
 from conftest import cli
 from rlpipe.config import compose_run, options, tracking_reads, untracked
+from rlpipe.run.video import renderer_problem
 
 TINY = [
     "collector.total_frames=600",
@@ -31,13 +32,19 @@ MODEL_FRAMES = 1600
 """Frames a walker run estimates its model from (the presets' 12,800 take ~10 s)."""
 BATCH_FRAMES, EPOCHS = 512, 2
 """At most, a batch's frames and PPO's epochs over it (lander_ppo's 8192 x 10 take ~5 s)."""
+VIDEOS = {"lander_dqn", "walker_mujoco_policy_iteration"}
+"""The presets run as they record their final evaluation's video (MuJoCo's off-screen renderer
+and ffmpeg: seconds a run), one per path that records (rlpipe.run.protocol for the learners,
+rlpipe.tabular.runs for the tabular runs) and per rendering world; every other run records
+none (eval.video_episodes is read all the same)."""
 
 
-def tiny(name: str) -> list[str]:
-    """TINY, and the preset's own costs cut where its config has them."""
+def tiny(name: str, video: bool = False) -> list[str]:
+    """TINY, and the preset's own costs cut where its config has them; no video unless
+    ``video``."""
     with untracked():
         cfg = compose_run([f"experiment={name}"]).cfg
-    extra = []
+    extra = [] if video else ["eval.video_episodes=0"]
     if getattr(cfg.algo, "compile", False) and name != COMPILED:
         extra.append("algo.compile=false")
     if getattr(cfg.env, "model_frames", 0) > MODEL_FRAMES:
@@ -100,6 +107,11 @@ VARIANTS = [(name, []) for name in options("experiment")] + [
 ]
 
 
+def _records_video(index: int) -> bool:
+    name, extra = VARIANTS[index]
+    return name in VIDEOS and not extra
+
+
 class Variants:
     """Each variant trained at most once per test session, by whichever test asks first, on any
     xdist worker (a lock per variant in the session's shared folder): its exit code, folder and
@@ -114,10 +126,9 @@ class Variants:
             if not record.exists():
                 name, extra = VARIANTS[index]
                 folder = self.root / f"run{index}"
+                overrides = [*tiny(name, video=_records_video(index)), *extra]
                 with tracking_reads() as reads:
-                    code = cli(
-                        "train", f"experiment={name}", f"run_dir={folder}", *tiny(name), *extra
-                    )
+                    code = cli("train", f"experiment={name}", f"run_dir={folder}", *overrides)
                 result = {"code": code, "folder": str(folder), "reads": sorted(reads)}
                 record.write_text(json.dumps(result))
             return json.loads(record.read_text())
@@ -142,6 +153,12 @@ def test_experiment_runs_end_to_end(index, variants):
     assert "eval/mean_return" in summary and "time/total_s" in summary
     assert (folder / "config.yaml").exists() and (folder / "metrics.csv").exists()
     assert any((folder / "checkpoints").iterdir())
+    if _records_video(index):  # where MuJoCo renders; elsewhere the run names the cause
+        videos = list(folder.glob("videos/final-*.mp4"))
+        if renderer_problem() is None:
+            assert videos and all(video.stat().st_size > 0 for video in videos)
+        else:
+            assert not videos and summary["video/skipped"]
 
 
 def _schemas_in(node, found: set[type]) -> None:
