@@ -37,12 +37,38 @@ BROKEN_RENDERERS = {
 }
 
 
-@pytest.mark.parametrize("setting", list(BROKEN_RENDERERS))
-def test_a_run_whose_renderer_cannot_start_ends_well_without_videos(setting, tmp_path):
+REPORTED = "glfw without a display"
+"""The setting whose run is also reported: the report of a run without videos draws no frame
+strip and renders nothing, whatever the renderer (rlpipe.analysis.sections)."""
+
+
+def _broken_env(setting: str) -> dict:
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "PYOPENGL_PLATFORM")}
-    env = {**env, **BROKEN_RENDERERS[setting], "WANDB_SILENT": "true"}
-    folder = tmp_path / "run"
-    done = rlpipe("train", *TINY_LANDER, f"run_dir={folder}", cwd=tmp_path, env=env)
+    return {**env, **BROKEN_RENDERERS[setting], "WANDB_SILENT": "true"}
+
+
+@pytest.fixture(scope="module")
+def broken_runs(tmp_path_factory):
+    """setting -> its `rlpipe train` (the finished process and its run folder), trained on first
+    use: the report test reads the run its setting's test trained, whichever runs first."""
+    done = {}
+
+    def run(setting: str):
+        if setting not in done:
+            cwd = tmp_path_factory.mktemp("broken")
+            folder = cwd / "run"
+            train = rlpipe(
+                "train", *TINY_LANDER, f"run_dir={folder}", cwd=cwd, env=_broken_env(setting)
+            )
+            done[setting] = (train, folder)
+        return done[setting]
+
+    return run
+
+
+@pytest.mark.parametrize("setting", list(BROKEN_RENDERERS))
+def test_a_run_whose_renderer_cannot_start_ends_well_without_videos(setting, broken_runs):
+    done, folder = broken_runs(setting)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "Traceback" not in done.stderr
     warnings = [line for line in done.stderr.splitlines() if "videos skipped" in line]
@@ -55,7 +81,13 @@ def test_a_run_whose_renderer_cannot_start_ends_well_without_videos(setting, tmp
     assert (folder / "metrics.csv").read_text().count("\n") >= 2
     assert list((folder / "wandb").glob("offline-run-*/*.wandb"))
     assert not list(folder.glob("videos/*.mp4"))
-    report = rlpipe("report", str(folder), "episodes=2", cwd=tmp_path, env=env)
+
+
+def test_the_report_of_a_run_without_videos_says_why_it_has_no_frame_strip(broken_runs):
+    done, folder = broken_runs(REPORTED)
+    assert done.returncode == 0, done.stderr[-2000:]
+    env = _broken_env(REPORTED)
+    report = rlpipe("report", str(folder), "episodes=2", cwd=folder.parent, env=env)
     assert report.returncode == 0, report.stderr[-2000:]
     text = (folder / "report" / "report.md").read_text()
     assert "No frame strip: no evaluation video: the run recorded none" in text
