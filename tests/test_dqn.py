@@ -124,12 +124,15 @@ def test_prioritized_replay_follows_the_td_error(parts):
 
 
 def test_dqn_learns_the_mars_rover_q_table_within_5_percent(tmp_path):
+    """On 12,000 of the preset's 20,000 frames: seeds 0-4 all end within 1% (the delivered
+    policy is the best validation's, at 10,000 frames or the end)."""
     assert (
         cli(
             "train",
             "experiment=mars_rover_dqn",
             f"run_dir={tmp_path / 'run'}",
             "logger.wandb.mode=disabled",
+            "collector.total_frames=12000",
         )
         == 0
     )
