@@ -182,8 +182,8 @@ def test_a_goal_counts_only_when_held_out_episodes_confirm_it(tmp_path):
         f"run_dir={folder}",
         *RUN,
         "collector.total_frames=6000",
-        "eval.episodes=1",
-        "eval.num_envs=1",
+        "eval.episodes=1",  # on one world (eval.num_envs caps at the episodes asked for)
+        "eval.num_envs=200",  # the 200 confirmation episodes played at once, not one by one
         "eval.confirm_episodes=200",
         "eval.goal_return=99",
         "eval.stop_at_goal=true",
