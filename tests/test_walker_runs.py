@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import torch
 
-from conftest import cli, rlpipe
+from conftest import cli
 from rlpipe.analysis.policies import finite_policy_table
 from rlpipe.analysis.walking import walk
 from rlpipe.config import compose_run
@@ -69,16 +69,16 @@ def test_the_estimated_model_is_the_same_for_a_seed_and_differs_for_another():
     assert mdp.terminal[FALLEN] and mdp.n_states == 17
 
 
-def test_rlpipe_train_prints_the_learned_model_gait_and_plays_both_gaits(tmp_path):
+def test_rlpipe_train_prints_the_learned_model_gait_and_plays_both_gaits(tmp_path, capsys):
     folder = tmp_path / "run"
-    done = rlpipe("train", PI, f"run_dir={folder}", *QUIET, *SMALL, cwd=tmp_path)
-    assert done.returncode == 0, done.stderr
+    assert cli("train", PI, f"run_dir={folder}", *QUIET, *SMALL) == 0  # `rlpipe train`'s main
+    out = capsys.readouterr().out
     summary = json.loads((folder / "summary.json").read_text())
     cycle = summary["gait/model"]
-    printed = re.search(r"learned-model gait: ([\d ]+) \(from state 0", done.stdout)
+    printed = re.search(r"learned-model gait: ([\d ]+) \(from state 0", out)
     assert printed and [int(s) for s in printed.group(1).split()] == cycle
     verdict = "the same cycle" if summary["gait/same_cycle"] else "another cycle"
-    assert f"the Cartoon Walker's gait: 1 2 3 7 4 8 12 13: {verdict}" in done.stdout
+    assert f"the Cartoon Walker's gait: 1 2 3 7 4 8 12 13: {verdict}" in out
     assert summary["gait/same_cycle"] == gaits.same_cycle(cycle, gaits.LECTURE_GAIT)
     # the gait is a closed cycle of the policy: each state's action toggles into the next
     policy = summary["result/policy"]
@@ -133,6 +133,9 @@ def test_policy_gradients_on_the_walker_deliver_a_policy(walker_env, tmp_path):
     folder = tmp_path / "run"
     args = ["collector.total_frames=800", "collector.frames_per_batch=400", "env.num_envs=4"]
     args += ["eval.episodes=2", "eval.every_frames=400", *SMALL]
+    # the reference's model from 1,600 frames (the preset's 12,800 take ~8 s more): ~243 on
+    # seeds 0-3, as from 12,800
+    args += ["env.model_frames=1600"] if walker_env.endswith("reinforce") else []
     args += ["algo.minibatch_size=100"] if walker_env.endswith("ppo") else []
     assert cli("train", f"experiment={walker_env}", f"run_dir={folder}", *QUIET, *args) == 0
     summary = json.loads((folder / "summary.json").read_text())
