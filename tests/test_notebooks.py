@@ -11,6 +11,7 @@ import pytest
 from nbclient import NotebookClient
 
 from conftest import REPO
+from rlpipe.run.video import renderer_problem
 
 _spec = importlib.util.spec_from_file_location("notebooks_execute", REPO / "notebooks/execute.py")
 _execute = importlib.util.module_from_spec(_spec)
@@ -21,11 +22,20 @@ TRAINED = _execute.TRAINED
 SMALLEST = {
     # notebook -> a cell run after its parameters cell: the smallest runs that still draw every
     # figure (the notebook's own small runs are sized to show something a reader can look at)
+    "03_walker_policy_iteration_vs_gradients": """RUN = [*RUN, "collector.total_frames=3000"]""",
+    "04_lander_dqn_analysis": """SMALL_RUN = [*SMALL_RUN, "collector.total_frames=1000",
+    "collector.init_random_frames=500", "eval.every_frames=500", "eval.episodes=2",
+    "eval.test_episodes=2", "eval.confirm_episodes=2", "eval.num_envs=2"]
+EPISODES = 5""",
+    "05_paper_reproduction": """SMALL_RUN = [*SMALL_RUN, "collector.total_frames=1000",
+    "eval.every_frames=500", "eval.episodes=2", "eval.test_episodes=2",
+    "eval.confirm_episodes=2", "eval.num_envs=2"]
+EPISODES = 5""",
     "06_walker_physics": """QUICK = {
-    "walker_mujoco_policy_iteration": ["env.model_frames=1600"],
-    "walker_mujoco_reinforce": ["collector.total_frames=800", "env.model_frames=1600"],
-    "walker_mujoco_ppo": ["collector.total_frames=2048", "env.model_frames=1600"],
-    "walker_mujoco_ppo_continuous": ["collector.total_frames=2048", "env.model_frames=1600"],
+    "walker_mujoco_policy_iteration": ["env.model_frames=800"],
+    "walker_mujoco_reinforce": ["collector.total_frames=800", "env.model_frames=800"],
+    "walker_mujoco_ppo": ["collector.total_frames=2048", "algo.epochs=2"],
+    "walker_mujoco_ppo_continuous": ["collector.total_frames=2048", "algo.epochs=2"],
 }
 RUN = [*RUN, "eval.episodes=5", "eval.test_episodes=5", "eval.confirm_episodes=5",
        "eval.num_envs=5"]
@@ -57,6 +67,20 @@ def test_the_analysis_notebooks_are_there_and_in_the_docs():
 def figures(notebook) -> list[dict]:
     outputs = [out for cell in notebook.cells for out in cell.get("outputs", [])]
     return [out for out in outputs if "image/png" in out.get("data", {})]
+
+
+ADDED = ("injected-parameters", "test-parameters")
+"""Tags of the cells added to a notebook's own: by `make notebooks`, by the test (SMALLEST)."""
+
+
+def figures_per_cell(notebook) -> list[int]:
+    """The figures each of the notebook's own code cells drew."""
+    own = [
+        cell
+        for cell in notebook.cells
+        if cell.cell_type == "code" and not set(ADDED) & set(cell.metadata.get("tags", []))
+    ]
+    return [sum("image/png" in out.get("data", {}) for out in cell.outputs) for cell in own]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
@@ -97,7 +121,8 @@ def test_notebook_runs_top_to_bottom(path, tmp_path):
         where = next(
             i for i, c in enumerate(notebook.cells) if "parameters" in c.metadata.get("tags", [])
         )
-        notebook.cells.insert(where + 1, nbformat.v4.new_code_cell(SMALLEST[path.stem]))
+        cell = nbformat.v4.new_code_cell(SMALLEST[path.stem], metadata={"tags": [ADDED[1]]})
+        notebook.cells.insert(where + 1, cell)
     for cell in notebook.cells:
         if cell.cell_type == "code":
             cell.outputs, cell.execution_count = [], None
@@ -109,3 +134,6 @@ def test_notebook_runs_top_to_bottom(path, tmp_path):
     )
     client.execute()  # raises CellExecutionError, with the cell and its traceback, on failure
     assert figures(notebook), "the notebook drew nothing"
+    if renderer_problem() is None:  # else the frame strips are a line saying why
+        committed = nbformat.read(path, as_version=4)
+        assert figures_per_cell(notebook) == figures_per_cell(committed), "a figure is missing"
