@@ -172,6 +172,7 @@ def _assert_restores_everything(folder: Path, path: Path) -> None:
     from rlpipe.algos import dqn
     from rlpipe.parts import exploration, losses, nets, replay
     from rlpipe.parts.episodes import Window
+    from rlpipe.parts.update import linear_lr
     from rlpipe.run import worlds
     from rlpipe.run.progress import Progress
     from rlpipe.run.session import compose_resume
@@ -185,9 +186,12 @@ def _assert_restores_everything(folder: Path, path: Path) -> None:
     optim = losses.optimizer(cfg.algo, loss)
     replay_buffer = replay.replay_buffer(cfg.algo, cfg.collector.total_frames)
     progress, window = Progress(), Window()
-    dqn._restore(saved, actor, loss, optim, explore, replay_buffer, progress, window)
+    schedule = linear_lr(optim, cfg.algo.lr, cfg.algo.lr_end, cfg)
+    dqn._restore(saved, actor, loss, optim, schedule, explore, replay_buffer, progress, window)
     frames = saved["progress"]["frames"]
-    again = dqn.state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, frames)
+    again = dqn.state(
+        cfg, actor, loss, optim, schedule, explore, replay_buffer, progress, window, frames
+    )
     for key, value in saved["loss"].items():
         assert torch.equal(again["loss"][key], value), key
     online = [v for k, v in saved["loss"].items() if k.startswith("value_network")]

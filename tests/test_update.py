@@ -11,7 +11,7 @@ from tensordict import TensorDict
 from rlpipe.algos import actor_critic, dqn, reinforce
 from rlpipe.config import compose_run
 from rlpipe.parts import losses, nets
-from rlpipe.parts.update import UpdateStep, linear_lr, restore_schedule, step_schedule
+from rlpipe.parts.update import UpdateStep, linear_lr, step_schedule
 from rlpipe.run import worlds
 from rlpipe.run.bookkeeping import NonFiniteError
 
@@ -145,12 +145,12 @@ def test_the_schedule_falls_linearly_over_the_frames_and_resumes():
     state = {"schedule": saved.state_dict()}
     optim2, resumed = _schedule(lr_end=0.1)
     optim2.load_state_dict(saved_optim.state_dict())
-    restore_schedule(resumed, state, frames=400, frames_per_batch=100)
+    resumed.restore({**state, "progress": {"frames": 400}})
     assert step_schedule(resumed) == pytest.approx(expected[5])
     # a checkpoint from before schedules were saved: the batches its frames count
     optim3, old = _schedule(lr_end=0.1)
     optim3.load_state_dict(saved_optim.state_dict())
-    restore_schedule(old, {}, frames=400, frames_per_batch=100)
+    old.restore({"progress": {"frames": 400}})
     assert step_schedule(old) == pytest.approx(expected[5])
 
 

@@ -40,8 +40,7 @@ def step(batch, loss, update: UpdateStep) -> dict[str, torch.Tensor]:
     out = loss(batch)
     total = sum(value for key, value in out.items() if key.startswith("loss_"))
     present = set(out.keys())
-    metrics = update(total, {name: out[key] for key, name in LOGGED.items() if key in present})
-    return metrics
+    return update(total, {name: out[key] for key, name in LOGGED.items() if key in present})
 
 
 def minibatch_buffer(algo, frames_per_batch: int) -> ReplayBuffer | None:

@@ -18,7 +18,7 @@ from tensordict.nn import TensorDictSequential
 
 from rlpipe.parts import exploration, losses, nets, replay
 from rlpipe.parts.episodes import EpisodeStacks, Window
-from rlpipe.parts.update import UpdateStep, linear_lr, restore_schedule, step_schedule
+from rlpipe.parts.update import UpdateStep, linear_lr, step_schedule
 from rlpipe.run import bookkeeping, worlds
 from rlpipe.run.bookkeeping import NonFiniteError
 from rlpipe.run.progress import Progress
@@ -46,8 +46,9 @@ class Learner:
         self.loss_fn = losses.loss_value(self.loss, compile=algo.compile)
         self.target = losses.target_updater(algo, self.loss)
         self.optim = losses.optimizer(algo, self.loss)
-        self.params = list(self.loss.value_network_params.values(True, True))
-        self.update = UpdateStep(self.params, self.optim, algo)
+        self.update = UpdateStep(
+            self.loss.value_network_params.values(True, True), self.optim, algo
+        )
 
     def step(self, sample) -> dict[str, torch.Tensor]:
         """update(), then the sample's new priorities and the target network's step (neither
@@ -77,8 +78,7 @@ def train(session) -> dict:
     if session.resume_state is not None:
         with session.restoring():
             saved = session.resume_state
-            _restore(saved, actor, loss, optim, explore, replay_buffer, progress, window)
-            restore_schedule(schedule, saved, progress.frames, cfg.collector.frames_per_batch)
+            _restore(saved, actor, loss, optim, schedule, explore, replay_buffer, progress, window)
             worlds.restore_generators(env, saved)
     # n-step returns on the learner's side, after the episodes are counted from the batch's
     # own done flags (the windows' flags mark an episode's end up to n times).
@@ -91,10 +91,9 @@ def train(session) -> dict:
         worlds.OnDevice(actor, device),
         window,
         progress,
-        lambda at: {
-            **state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, at),
-            "schedule": schedule.state_dict(),
-        },
+        lambda at: state(
+            cfg, actor, loss, optim, schedule, explore, replay_buffer, progress, window, at
+        ),
         train_env=None if cfg.collector.remote else env,
     )
 
@@ -144,11 +143,14 @@ def greedy_policy(cfg, state, env):
     return actor
 
 
-def state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, frames) -> dict:
+def state(
+    cfg, actor, loss, optim, schedule, explore, replay_buffer, progress, window, frames
+) -> dict:
     saved = {
         "actor": actor.state_dict(),
         "loss": loss.state_dict(),
         "optimizer": optim.state_dict(),
+        "schedule": schedule.state_dict(),
         "epsilon": explore.eps.item(),
         "progress": {**progress.state_dict(), "frames": frames},
         "recent_returns": list(window.recent),
@@ -158,10 +160,11 @@ def state(cfg, actor, loss, optim, explore, replay_buffer, progress, window, fra
     return saved
 
 
-def _restore(saved, actor, loss, optim, explore, replay_buffer, progress, window) -> None:
+def _restore(saved, actor, loss, optim, schedule, explore, replay_buffer, progress, window) -> None:
     actor.load_state_dict(saved["actor"])
     loss.load_state_dict(saved["loss"])
     optim.load_state_dict(saved["optimizer"])
+    schedule.restore(saved)
     explore.eps.fill_(saved["epsilon"])
     progress.resume_from(saved["progress"])
     window.recent.extend(saved["recent_returns"])

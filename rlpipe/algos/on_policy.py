@@ -13,7 +13,7 @@ from torchrl.modules import ProbabilisticActor
 
 from rlpipe.parts.episodes import Window
 from rlpipe.parts.nets import policy_actor
-from rlpipe.parts.update import UpdateStep, linear_lr, restore_schedule
+from rlpipe.parts.update import UpdateStep, linear_lr
 from rlpipe.run import worlds
 from rlpipe.run.bookkeeping import Bookkeeping
 from rlpipe.run.progress import Progress
@@ -32,10 +32,11 @@ def checkpoint(actor, critic, optim, schedule, progress: Progress, window, frame
     }
 
 
-def restore(saved: dict, actor, critic, optim, progress: Progress, window) -> None:
+def restore(saved: dict, actor, critic, optim, schedule, progress: Progress, window) -> None:
     actor.load_state_dict(saved["actor"])
     critic.load_state_dict(saved["critic"])
     optim.load_state_dict(saved["optimizer"])
+    schedule.restore(saved)
     progress.resume_from(saved["progress"])
     window.recent.extend(saved["recent_returns"])
 
@@ -52,7 +53,6 @@ def greedy_policy(cfg, state: dict, env: EnvBase) -> ProbabilisticActor:
 class OnPolicyRun:
     """What a policy-gradient loop needs besides its networks and loss."""
 
-    params: list[torch.Tensor]
     optim: torch.optim.Optimizer
     step: UpdateStep
     """The gradient step (clipping, the non-finite policy, the optimizer step)."""
@@ -78,8 +78,7 @@ def start(session, env, actor, critic, loss, reference=None, lr_end=None) -> OnP
     if session.resume_state is not None:
         with session.restoring():
             saved = session.resume_state
-            restore(saved, actor, critic, optim, progress, window)
-            restore_schedule(schedule, saved, progress.frames, cfg.collector.frames_per_batch)
+            restore(saved, actor, critic, optim, schedule, progress, window)
             worlds.restore_generators(env, saved)
     run_collector = collector(cfg, env, actor, progress)
 
@@ -88,4 +87,4 @@ def start(session, env, actor, critic, loss, reference=None, lr_end=None) -> OnP
 
     books = Bookkeeping(session, actor, window, progress, state, env, reference)
     step = UpdateStep(params, optim, cfg.algo)
-    return OnPolicyRun(params, optim, step, schedule, progress, window, run_collector, books)
+    return OnPolicyRun(optim, step, schedule, progress, window, run_collector, books)

@@ -21,7 +21,7 @@ from tensordict.nn import TensorDictSequential
 from rlpipe.config import ConfigError
 from rlpipe.parts import exploration, losses, nets
 from rlpipe.parts.episodes import Window
-from rlpipe.parts.update import UpdateStep, linear_lr, restore_schedule, step_schedule
+from rlpipe.parts.update import UpdateStep, linear_lr, step_schedule
 from rlpipe.run import bookkeeping, worlds
 from rlpipe.run.progress import Progress
 from rlpipe.run.session import Algorithm
@@ -88,10 +88,7 @@ def train(session) -> dict:
     window = Window(session.solve_at)
     if session.resume_state is not None:
         with session.restoring():
-            _restore(session.resume_state, actor, optim, progress, window)
-            restore_schedule(
-                schedule, session.resume_state, progress.frames, cfg.collector.frames_per_batch
-            )
+            _restore(session.resume_state, actor, optim, schedule, progress, window)
             worlds.restore_generators(env, session.resume_state)
     explore.eps = world_epsilons(algo, epsilon_at(algo, progress.frames), cfg.env.num_envs)
     collector = collectors.collector(cfg, env, TensorDictSequential(actor, explore), progress)
@@ -100,10 +97,7 @@ def train(session) -> dict:
         actor,
         window,
         progress,
-        lambda at: {
-            **state(actor, optim, progress, window, algo, at),
-            "schedule": schedule.state_dict(),
-        },
+        lambda at: state(actor, optim, schedule, progress, window, algo, at),
         train_env=env,
     )
     for rollout in collector:
@@ -144,20 +138,22 @@ def _check(cfg) -> None:
         )
 
 
-def state(actor, optim, progress, window, algo, frames) -> dict:
+def state(actor, optim, schedule, progress, window, algo, frames) -> dict:
     """What a PQN checkpoint holds (epsilon and the learning rate follow from the frames)."""
     return {
         "actor": actor.state_dict(),
         "optimizer": optim.state_dict(),
+        "schedule": schedule.state_dict(),
         "epsilon": epsilon_at(algo, frames),
         "progress": {**progress.state_dict(), "frames": frames},
         "recent_returns": list(window.recent),
     }
 
 
-def _restore(saved, actor, optim, progress, window) -> None:
+def _restore(saved, actor, optim, schedule, progress, window) -> None:
     actor.load_state_dict(saved["actor"])
     optim.load_state_dict(saved["optimizer"])
+    schedule.restore(saved)
     progress.resume_from(saved["progress"])
     window.recent.extend(saved["recent_returns"])
 

@@ -43,7 +43,7 @@ def update(episodes, loss, step: UpdateStep, algo) -> dict[str, torch.Tensor]:
     if algo.baseline:
         total = total + algo.critic_coeff * out["loss_value"]
         terms["loss/value"] = out["loss_value"]
-    if algo.entropy_coeff or algo.baseline:
+    if algo.entropy_coeff:
         terms["loss/entropy"] = -algo.entropy_coeff * entropy
     metrics = step(total, terms)
     if metrics["train/skipped_batches"] > 0:

@@ -56,18 +56,34 @@ class UpdateStep:
         }
 
 
-def linear_lr(optim, lr: float, lr_end: float | None, cfg) -> LambdaLR:
-    """torch's LambdaLR stepped once per collected batch (``step()`` after the batch's updates):
-    the learning rate falls linearly from ``lr`` to ``lr_end`` over collector.total_frames (the
-    batch collected after ``b`` batches trains at the rate of frame ``b * frames_per_batch``);
-    ``lr_end`` None: constant. A resumed run loads its state (``last_epoch``: batches so far)."""
+class BatchSchedule(LambdaLR):
+    """torch's LambdaLR stepped once per collected batch (``last_epoch``: the batches so far),
+    which knows the batch's frames, so that it restores from any checkpoint."""
+
+    def __init__(self, optim, factor, frames_per_batch: int):
+        self.frames_per_batch = frames_per_batch
+        super().__init__(optim, factor)
+
+    def restore(self, saved: dict) -> None:
+        """A checkpoint's schedule state; one written before schedules were saved resumes at
+        the batch its frames count (its optimizer state holds the rate)."""
+        if "schedule" in saved:
+            self.load_state_dict(saved["schedule"])
+        else:
+            self.last_epoch = saved["progress"]["frames"] // self.frames_per_batch
+
+
+def linear_lr(optim, lr: float, lr_end: float | None, cfg) -> BatchSchedule:
+    """The learning rate falling linearly from ``lr`` to ``lr_end`` over
+    collector.total_frames, stepped after each batch's updates (the batch collected after ``b``
+    batches trains at the rate of frame ``b * frames_per_batch``); ``lr_end`` None: constant."""
     end = lr if lr_end is None else lr_end
     per_batch = cfg.collector.frames_per_batch / cfg.collector.total_frames
 
     def factor(batches: int) -> float:
         return 1.0 + min(batches * per_batch, 1.0) * (end / lr - 1.0)
 
-    return LambdaLR(optim, factor)
+    return BatchSchedule(optim, factor, cfg.collector.frames_per_batch)
 
 
 def step_schedule(schedule: LambdaLR) -> float:
@@ -77,12 +93,3 @@ def step_schedule(schedule: LambdaLR) -> float:
         warnings.filterwarnings("ignore", re.escape("Detected call of `lr_scheduler.step()`"))
         schedule.step()
     return schedule.get_last_lr()[0]
-
-
-def restore_schedule(schedule: LambdaLR, saved: dict, frames: int, frames_per_batch: int) -> None:
-    """A checkpoint's schedule state; one written before schedules were saved: the batches
-    its frames count."""
-    if "schedule" in saved:
-        schedule.load_state_dict(saved["schedule"])
-    else:
-        schedule.last_epoch = frames // frames_per_batch
