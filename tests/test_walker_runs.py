@@ -106,12 +106,12 @@ def test_walks_are_measured_on_the_very_test_episodes():
     cfg = _cfg()
     env = worlds.make_env(cfg.env, num_envs=4, seed=stream(0, "test"))
     policy = TablePolicy(gaits.lecture_policy(0.9))
-    played = evaluate.run_episodes(env, policy, 4)
+    played = evaluate.run_episodes(env, policy, 10)  # 3 rounds of walk's on 4 walkers
     worlds.reseed(env, stream(0, "test"))
-    walked = walk(env, policy, 4)
+    walked = walk(env, policy, 10)
     per_metre = env.batch.task.reward_per_metre
     env.close()
-    assert np.allclose(walked.returns, played.returns) and walked.seconds.tolist() == [50.0] * 4
+    assert np.allclose(walked.returns, played.returns) and walked.seconds.tolist() == [50.0] * 10
     # the lecture's gait walks at about 0.09 m/s, earning 56 per metre and never falling
     assert np.all((walked.speeds > 0.08) & (walked.speeds < 0.11)) and not walked.fell.any()
     assert np.allclose(walked.returns, per_metre * walked.distances, rtol=1e-4)

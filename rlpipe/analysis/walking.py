@@ -2,10 +2,10 @@
 torso's forward distance, the episode's duration and whether it fell (the return alone mixes
 distance and falls: 56 per metre, -10 a fall).
 
-The episodes are played as ``rlpipe.run.evaluate.run_episodes`` plays them (every walker one
-episode per round, from the same reset), so on a run's test stream with ``episodes`` at most the
-env's walkers they are the very test episodes of its summary.json (``rlpipe.analysis.policies.
-run_policy`` builds that env and the delivered policy).
+Walker i's k-th episode is its k-th draw, as in ``rlpipe.run.evaluate.run_episodes`` (which
+plays each walker's episodes back to back), so on a run's test stream they are the very test
+episodes of its summary.json (``rlpipe.analysis.policies.run_policy`` builds that env and the
+delivered policy).
 """
 
 from __future__ import annotations

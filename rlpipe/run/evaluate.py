@@ -1,8 +1,8 @@
 """Greedy evaluation: whole episodes on a batched env, their statistics, and videos.
 
-Each env of the batch plays exactly one episode per round: a finished env is reset and its
-further steps are ignored until the round ends, so short episodes are not over-represented in the
-statistics (and vector envs that refuse to step a finished episode are never asked to).
+Each env of the batch plays its share of the episodes back to back (a finished env is reset and
+goes on with its next one) and is ignored once its share is played. Which episodes count is fixed
+before any is played, so short episodes are not over-represented in the statistics.
 """
 
 from __future__ import annotations
@@ -104,22 +104,14 @@ def run_episodes(
     Rendering is an extra: if it fails, the recording stops (its frames are dropped, the error
     kept in ``render_error``) and the episodes go on."""
     n = env.batch_size[0] if env.batch_size else 1
-    returns, lengths, successes, videos = [], [], [], []
     guarded = _Guarded(render) if render else None
-    while len(returns) < episodes:
-        take = min(n, episodes - len(returns))
-        keep = min(max(record - len(videos), 0), take) if guarded and not guarded.error else 0
-        ret, length, success, frames = _one_round(env, policy, n, keep, guarded)
-        returns += ret[:take].tolist()
-        lengths += length[:take].tolist()
-        successes += success[:take].tolist() if success is not None else []
-        videos += frames if not (guarded and guarded.error) else []
-    has_success = len(successes) == len(returns)
+    played = _back_to_back(env, policy, n, episodes, record if guarded else 0, guarded)
+    failed = guarded is not None and guarded.error is not None
     return EpisodeStats(
-        np.array(returns),
-        np.array(lengths),
-        np.array(successes, dtype=bool) if has_success else None,
-        videos if not (guarded and guarded.error) else [],
+        played.returns,
+        played.lengths,
+        played.successes,
+        [] if failed else played.frames,
         guarded.error if guarded else None,
     )
 
@@ -141,31 +133,57 @@ class _Guarded:
             return None
 
 
-def _one_round(env, policy, n, keep, render):
-    td = env.reset()
+def _back_to_back(env, policy, n, episodes, record, render) -> EpisodeStats:
+    """Each of the ``n`` worlds plays its share of the ``episodes`` one after another (world i
+    its episodes i, i + n, i + 2n, ...), so no world waits for the slowest episode of a round:
+    the evaluation lasts as long as the longest share, not the sum of each round's longest
+    episode. Which episodes count is fixed before they are played (each world's first ones on
+    its own stream), so short episodes are not over-represented. Episode k * n + i is world i's
+    k-th; the first ``record`` of them are rendered."""
+    quota = torch.full((n,), episodes // n, dtype=torch.int64)
+    quota[: episodes % n] += 1
     ret = torch.zeros(n, dtype=torch.float64)
     length = torch.zeros(n, dtype=torch.int64)
-    active = torch.ones(n, dtype=torch.bool)
-    success = None
-    frames = [[render(i)] for i in range(keep)]
-    for _ in range(SAFETY_STEPS):
-        if keep and render.error:  # the renderer failed: the round goes on unrecorded
-            keep, frames = 0, []
+    count = torch.zeros(n, dtype=torch.int64)
+    returns = np.zeros(episodes)
+    lengths = np.zeros(episodes, dtype=np.int64)
+    successes = None
+    videos: dict[int, list[np.ndarray]] = {}
+
+    def start_recording(worlds) -> None:
+        for i in worlds:
+            index = int(count[i]) * n + i
+            if index < record and not render.error:
+                videos[index] = [render(i)]
+
+    td = env.reset()
+    start_recording(range(min(n, record)))
+    for _ in range(SAFETY_STEPS * max(1, int(quota.max()))):
         td, td_next = env.step_and_maybe_reset(policy(td))
         nxt = td["next"]
-        reward = nxt["reward"].reshape(n).double()
-        done = nxt["done"].reshape(n)
-        ret += torch.where(active, reward, 0.0)
-        length += active.long()
-        if "success" in nxt:
-            if success is None:
-                success = torch.zeros(n, dtype=torch.bool)
-            success |= nxt["success"].reshape(n) & active & done
-        for i in range(keep):
-            if active[i] and not done[i]:  # a finished lander has already been reset
-                frames[i].append(render(i))
-        active &= ~done
-        if not active.any():
+        counting = count < quota
+        done = nxt["done"].reshape(n) & counting
+        ret += torch.where(counting, nxt["reward"].reshape(n).double(), 0.0)
+        length += counting.long()
+        for i in range(min(n, record)):  # a finished lander has already been reset
+            index = int(count[i]) * n + i
+            if index in videos and not done[i] and not render.error:
+                videos[index].append(render(i))
+        finished = done.nonzero().flatten().tolist()
+        if finished:
+            index = (count[finished] * n + torch.tensor(finished)).numpy()
+            returns[index] = ret[finished].numpy()
+            lengths[index] = length[finished].numpy()
+            success = nxt.get("success", None)
+            if success is not None:
+                if successes is None:
+                    successes = np.zeros(episodes, dtype=bool)
+                successes[index] = success.reshape(n)[finished].numpy()
+            ret[finished], length[finished] = 0.0, 0
+            count[finished] += 1
+            start_recording(finished)
+        if bool((count >= quota).all()):
             break
         td = td_next
-    return ret.numpy(), length.numpy(), None if success is None else success.numpy(), frames
+    frames = [] if render is not None and render.error else [videos[k] for k in sorted(videos)]
+    return EpisodeStats(returns, lengths, successes, frames)
