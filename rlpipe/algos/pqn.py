@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import torch
 from tensordict.nn import TensorDictSequential
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 
 from rlpipe.config import ConfigError
 from rlpipe.parts import exploration, losses, nets
@@ -59,9 +60,10 @@ def q_lambda_targets(estimator, rollout):
     return flat.reshape(-1)
 
 
-def epochs(flat, algo, loss_fn, step: UpdateStep, window) -> int:
+def epochs(flat, algo, loss_fn, step: UpdateStep, window, after_step=None) -> int:
     """``algo.epochs`` passes over the rollout's transitions in shuffled mini-batches (a last
-    partial one dropped); returns the gradient steps applied."""
+    partial one dropped), ``after_step()`` after each applied step; returns the gradient steps
+    applied."""
     steps, per_epoch = 0, flat.numel() // algo.minibatch_size
     for _ in range(algo.epochs):
         order = torch.randperm(flat.numel())
@@ -69,8 +71,19 @@ def epochs(flat, algo, loss_fn, step: UpdateStep, window) -> int:
             batch = flat[order[k * algo.minibatch_size : (k + 1) * algo.minibatch_size]]
             out = dqn.update(batch, loss_fn, step)
             window.add(out)
-            steps += int(out["train/skipped_batches"] == 0)
+            applied = int(out["train/skipped_batches"] == 0)
+            if applied and after_step is not None:
+                after_step()
+            steps += applied
     return steps
+
+
+def averaged(algo, actor) -> AveragedModel | None:
+    """algo.policy_average: the moving average of ``actor``'s weights (its ``module`` is the
+    greedy policy), or None."""
+    if algo.policy_average is None:
+        return None
+    return AveragedModel(actor, multi_avg_fn=get_ema_multi_avg_fn(algo.policy_average))
 
 
 def train(session) -> dict:
@@ -84,20 +97,22 @@ def train(session) -> dict:
     optim = losses.optimizer(algo, loss)
     step = UpdateStep(actor.parameters(), optim, algo)
     schedule = linear_lr(optim, algo.lr, algo.lr_end, cfg)
+    average = averaged(algo, actor)
+    after_step = None if average is None else (lambda: average.update_parameters(actor))
     progress = Progress(frames=session.start_frames)
     window = Window(session.solve_at)
     if session.resume_state is not None:
         with session.restoring():
-            _restore(session.resume_state, actor, optim, schedule, progress, window)
+            _restore(session.resume_state, actor, average, optim, schedule, progress, window)
             worlds.restore_generators(env, session.resume_state)
     explore.eps = world_epsilons(algo, epsilon_at(algo, progress.frames), cfg.env.num_envs)
     collector = collectors.collector(cfg, env, TensorDictSequential(actor, explore), progress)
     books = bookkeeping.Bookkeeping(
         session,
-        actor,
+        actor if average is None else average.module,
         window,
         progress,
-        lambda at: state(actor, optim, schedule, progress, window, algo, at),
+        lambda at: state(actor, average, optim, schedule, progress, window, algo, at),
         train_env=env,
     )
     for rollout in collector:
@@ -106,7 +121,7 @@ def train(session) -> dict:
         progress.episodes += window.add_episodes(rollout, frames - rollout.numel())
         flat = q_lambda_targets(estimator, rollout)
         with bookkeeping.at_frame(frames):
-            progress.updates += epochs(flat, algo, loss, step, window)
+            progress.updates += epochs(flat, algo, loss, step, window, after_step)
         lr = optim.param_groups[0]["lr"]  # the rate this rollout trained at
         step_schedule(schedule)
         epsilon = epsilon_at(algo, frames)
@@ -138,10 +153,16 @@ def _check(cfg) -> None:
         )
 
 
-def state(actor, optim, schedule, progress, window, algo, frames) -> dict:
-    """What a PQN checkpoint holds (epsilon and the learning rate follow from the frames)."""
+def state(actor, average, optim, schedule, progress, window, algo, frames) -> dict:
+    """What a PQN checkpoint holds (epsilon and the learning rate follow from the frames):
+    ``actor`` is the greedy policy (the averaged network under algo.policy_average, with the
+    online one in ``online``)."""
+    averages = (
+        {} if average is None else {"online": actor.state_dict(), "average": average.state_dict()}
+    )
     return {
-        "actor": actor.state_dict(),
+        "actor": (actor if average is None else average.module).state_dict(),
+        **averages,
         "optimizer": optim.state_dict(),
         "schedule": schedule.state_dict(),
         "epsilon": epsilon_at(algo, frames),
@@ -150,8 +171,10 @@ def state(actor, optim, schedule, progress, window, algo, frames) -> dict:
     }
 
 
-def _restore(saved, actor, optim, schedule, progress, window) -> None:
-    actor.load_state_dict(saved["actor"])
+def _restore(saved, actor, average, optim, schedule, progress, window) -> None:
+    actor.load_state_dict(saved["online" if average is not None else "actor"])
+    if average is not None:
+        average.load_state_dict(saved["average"])
     optim.load_state_dict(saved["optimizer"])
     schedule.restore(saved)
     progress.resume_from(saved["progress"])

@@ -261,6 +261,10 @@ class PQNConfig(Schema):
     """Each world its own exploration rate: world i of N acts with epsilon ** (1 + 7 i / (N - 1))
     (Ape-X's spread, Horgan et al. 2018), so some worlds explore at epsilon while others play
     almost greedily; false: one epsilon for all."""
+    policy_average: float | None = opt(None, optional(between(0.0, 1.0, high_open=True)))
+    """Decay of an exponential moving average of the Q-network's weights, updated after every
+    gradient step: the greedy policy that is validated, confirmed, tested and delivered is the
+    averaged network (the worlds still collect with the online one). null: the online network."""
     on_nonfinite: str = opt("stop", one_of("stop", "skip"))
     """A NaN or infinite loss or gradient: stop the run (the last checkpoint stays good) or skip
     the mini-batch (counted in train/skipped_batches)."""
