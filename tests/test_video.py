@@ -111,7 +111,7 @@ def test_a_renderer_failing_mid_evaluation_costs_only_the_frames(tmp_path):
     plain = run_episodes(LanderEnv(num_envs=4, seed=0, max_steps=40), idle, episodes=6)
     assert stats.frames == [] and "GL context lost" in stats.render_error
     assert np.array_equal(stats.returns, plain.returns)  # the same episodes, all of them
-    env.render = flaky  # the same failure through the recording path
+    env.draw = lambda snapshot: flaky(0)  # the same failure on the recording's drawing thread
     calls["n"] = 0
     recorded = recorded_episodes(env, idle, 6, 2, tmp_path / "videos", "final")
     assert recorded.videos == [] and "GL context lost" in recorded.skipped

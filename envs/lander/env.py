@@ -225,9 +225,21 @@ class LanderEnv(EnvBase):
 
     def render(self, index: int = 0) -> np.ndarray:
         """(H, W, 3) uint8 frame of lander ``index``: the whole scene, pad and flags included."""
+        return self.draw(self.snapshot(index))
+
+    def snapshot(self, index: int = 0):
+        """What :meth:`render` would draw of lander ``index`` now, copied, for :meth:`draw` to
+        draw later (the evaluation draws its videos on a worker thread)."""
+        return self._renderer_of_batch().snapshot(index, self.batch.last_commands)
+
+    def draw(self, snapshot) -> np.ndarray:
+        """The (H, W, 3) uint8 frame of a :meth:`snapshot` (one thread at a time)."""
+        return self._renderer_of_batch().draw(snapshot)
+
+    def _renderer_of_batch(self) -> LanderRenderer:
         if self._renderer is None:
             self._renderer = make_renderer(self.batch)
-        return self._renderer.render(index, self.batch.last_commands)
+        return self._renderer
 
     def close(self, *, raise_if_closed: bool = True) -> None:
         if self._renderer is not None:

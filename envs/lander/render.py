@@ -44,7 +44,25 @@ class LanderRenderer:
 
     def render(self, index: int, commands: np.ndarray) -> np.ndarray:
         """An (H, W, 3) uint8 frame of lander ``index``."""
-        self.update(index, commands)
+        return self.draw(self.snapshot(index, commands))
+
+    def snapshot(self, index: int, commands: np.ndarray) -> tuple[np.ndarray, ...]:
+        """What a frame of lander ``index`` shows, copied now (its terrain, engine commands and
+        physics state), for :meth:`draw` to draw later, on any one thread at a time."""
+        if not 0 <= index < self.physics.num_envs:
+            raise ValueError(
+                f"index={index} is not allowed: expected 0..{self.physics.num_envs - 1}"
+            )
+        physics = self.physics
+        return (
+            physics.terrain_heights[index].copy(),
+            np.array(commands[index], dtype=float),
+            physics.state[index].copy(),
+        )
+
+    def draw(self, snapshot: tuple[np.ndarray, ...]) -> np.ndarray:
+        """The (H, W, 3) uint8 frame of a :meth:`snapshot`."""
+        self._put(*snapshot)
         if self._renderer is None:
             self._renderer = mujoco.Renderer(self.model, self.height, self.width)
             # Free the GL context before interpreter shutdown tears OSMesa down.
@@ -55,17 +73,14 @@ class LanderRenderer:
     def update(self, index: int, commands: np.ndarray) -> None:
         """Put lander ``index`` (its terrain, state and flames) into :attr:`model` and
         :attr:`data`, as :meth:`render` draws it (MuJoCo's viewer can show them too)."""
-        if not 0 <= index < self.physics.num_envs:
-            raise ValueError(
-                f"index={index} is not allowed: expected 0..{self.physics.num_envs - 1}"
-            )
-        model, physics = self.model, self.physics
-        heights = physics.terrain_heights[index]
+        self._put(*self.snapshot(index, commands))
+
+    def _put(self, heights: np.ndarray, command: np.ndarray, state: np.ndarray) -> None:
+        model = self.model
         pos, quat, size = terrain.segment_boxes(heights)
         boxes, fills = self._boxes, self._fills
         model.geom_pos[boxes], model.geom_quat[boxes], model.geom_size[boxes] = pos, quat, size
         model.geom_pos[fills, 2], model.geom_size[fills, 2] = terrain.fill_boxes(heights)
-        command = commands[index]
         # The paper's turns show as the side engine that would turn the lander that way.
         throttle = (
             command[MAIN],
@@ -74,7 +89,7 @@ class LanderRenderer:
         )
         for geom, power in zip(self._flames, throttle):
             model.geom_rgba[geom, 3] = FLAME_ALPHA * min(float(power), 1.0)
-        mujoco.mj_setState(model, self.data, self.physics.state[index], STATE_SPEC)
+        mujoco.mj_setState(model, self.data, state, STATE_SPEC)
         mujoco.mj_forward(model, self.data)
 
     def close(self) -> None:

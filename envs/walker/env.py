@@ -209,9 +209,21 @@ class WalkerEnv(EnvBase):
 
     def render(self, index: int = 0) -> np.ndarray:
         """(H, W, 3) uint8 side view of walker ``index``, the camera following its torso."""
+        return self.draw(self.snapshot(index))
+
+    def snapshot(self, index: int = 0):
+        """What :meth:`render` would draw of walker ``index`` now, copied, for :meth:`draw` to
+        draw later (the evaluation draws its videos on a worker thread)."""
+        return self._renderer_of_batch().snapshot(index)
+
+    def draw(self, snapshot) -> np.ndarray:
+        """The (H, W, 3) uint8 frame of a :meth:`snapshot` (one thread at a time)."""
+        return self._renderer_of_batch().draw(snapshot)
+
+    def _renderer_of_batch(self) -> WalkerRenderer:
         if self._renderer is None:
             self._renderer = WalkerRenderer(self.batch.physics)
-        return self._renderer.render(index)
+        return self._renderer
 
     def close(self, *, raise_if_closed: bool = True) -> None:
         if self._renderer is not None:

@@ -33,11 +33,20 @@ class WalkerRenderer:
 
     def render(self, index: int) -> np.ndarray:
         """An (H, W, 3) uint8 frame of walker ``index``."""
+        return self.draw(self.snapshot(index))
+
+    def snapshot(self, index: int) -> np.ndarray:
+        """Walker ``index``'s physics state, copied now, for :meth:`draw` to draw later (on any
+        one thread at a time)."""
         if isinstance(index, bool) or not 0 <= index < self.physics.num_envs:
             raise ValueError(
                 f"index={index!r} is not allowed: expected 0..{self.physics.num_envs - 1}"
             )
-        mujoco.mj_setState(self.model, self.data, self.physics.state[index], STATE_SPEC)
+        return self.physics.state[index].copy()
+
+    def draw(self, snapshot: np.ndarray) -> np.ndarray:
+        """The (H, W, 3) uint8 frame of a :meth:`snapshot`."""
+        mujoco.mj_setState(self.model, self.data, snapshot, STATE_SPEC)
         mujoco.mj_forward(self.model, self.data)
         if self._renderer is None:
             self._renderer = mujoco.Renderer(self.model, self.height, self.width)

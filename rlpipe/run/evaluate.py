@@ -8,6 +8,7 @@ before any is played, so short episodes are not over-represented in the statisti
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -76,12 +77,16 @@ def recorded_episodes(
     """``run_episodes`` with mp4 videos of the first ``videos`` episodes in ``folder`` where
     the env renders (the lander, the walker). A renderer that cannot start or fails costs only
     the videos: one warning line (video.py), and ``skipped`` names the cause."""
-    render = env.render if isinstance(env, RENDERING_ENVS) and videos else None
+    render = _Deferred(env) if isinstance(env, RENDERING_ENVS) and videos else None
     problem = video.renderer_problem() if render else None
     if problem:
         video.warn_skipped(problem)
         render = None
-    stats = run_episodes(env, policy, episodes, record=videos if render else 0, render=render)
+    try:
+        stats = run_episodes(env, policy, episodes, record=videos if render else 0, render=render)
+    finally:
+        if render is not None:
+            render.close()
     if stats.render_error:
         problem = f"rendering failed mid-evaluation ({stats.render_error})"
         video.warn_skipped(problem)
@@ -101,19 +106,35 @@ def run_episodes(
 ) -> EpisodeStats:
     """Play ``episodes`` whole episodes with ``policy``; render the first ``record`` of them.
 
-    Rendering is an extra: if it fails, the recording stops (its frames are dropped, the error
-    kept in ``render_error``) and the episodes go on."""
+    ``render(i)`` returns world i's frame, or a Future of it (``_Deferred``). Rendering is an
+    extra: if it fails, the recording stops (its frames are dropped, the error kept in
+    ``render_error``) and the episodes go on."""
     n = env.batch_size[0] if env.batch_size else 1
     guarded = _Guarded(render) if render else None
     played = _back_to_back(env, policy, n, episodes, record if guarded else 0, guarded)
-    failed = guarded is not None and guarded.error is not None
+    frames = guarded.resolve(played.frames) if guarded else []
     return EpisodeStats(
         played.returns,
         played.lengths,
         played.successes,
-        [] if failed else played.frames,
+        [] if guarded and guarded.error else frames,
         guarded.error if guarded else None,
     )
+
+
+class _Deferred:
+    """``env.render`` in two halves: world i's state is copied at the step (``env.snapshot``)
+    and drawn on a worker thread (``env.draw``), which returns a Future of the frame. MuJoCo's
+    renderer releases the GIL, so the drawing runs on another core beside the stepping."""
+
+    def __init__(self, env):
+        self.env, self.pool = env, ThreadPoolExecutor(max_workers=1)
+
+    def __call__(self, index: int) -> Future:
+        return self.pool.submit(self.env.draw, self.env.snapshot(index))
+
+    def close(self) -> None:
+        self.pool.shutdown(wait=True, cancel_futures=True)
 
 
 class _Guarded:
@@ -121,16 +142,39 @@ class _Guarded:
 
     def __init__(self, render: Callable[[int], np.ndarray]):
         self.render, self.error = render, None
+        self._last: Future | None = None
 
-    def __call__(self, index: int) -> np.ndarray | None:
+    def __call__(self, index: int) -> np.ndarray | Future | None:
         if self.error is not None:
             return None
         try:
-            return self.render(index)
+            frame = self.render(index)
         except Exception as err:  # noqa: BLE001 - any renderer failure: no video, same episodes
+            self._failed(err)
+            return None
+        last = self._last  # a deferred frame's failure, as soon as it is seen
+        if last is not None and last.done() and last.exception() is not None:
+            self._failed(last.exception())
+            return None
+        self._last = frame if isinstance(frame, Future) else None
+        return frame
+
+    def resolve(self, episodes: list[list]) -> list[list[np.ndarray]]:
+        """The episodes' frames with every Future waited for; [] once one failed."""
+        out = []
+        for frames in episodes:
+            try:
+                out.append([f.result() if isinstance(f, Future) else f for f in frames])
+            except Exception as err:  # noqa: BLE001 - as in __call__
+                self._failed(err)
+            if self.error is not None:
+                return []
+        return out
+
+    def _failed(self, err: BaseException) -> None:
+        if self.error is None:
             first = str(err).strip().splitlines()
             self.error = f"{type(err).__name__}: {first[0]}" if first else type(err).__name__
-            return None
 
 
 def _back_to_back(env, policy, n, episodes, record, render) -> EpisodeStats:
