@@ -5,7 +5,7 @@ rules, the delivered policy on the same 1000 test episodes, and training clocks 
 evaluating in both.
 
 ``SB3Session`` gives the Protocol what it asks of an rlpipe session (config, checkpoints folder,
-goal bookkeeping, clocks, logging into a list); the SB3 model's Q-network is what its
+the run state, clocks, logging into a list); the SB3 model's Q-network is the module its
 checkpoints hold.
 """
 
@@ -21,6 +21,7 @@ import torch
 
 from rlpipe.config import compose_run
 from rlpipe.run import checkpoint
+from rlpipe.run.progress import RunState
 from rlpipe.run.protocol import Protocol
 from rlpipe.run.seeding import integer, stream
 
@@ -50,9 +51,9 @@ class SB3Session:
 
     def __init__(self, cfg, folder: Path):
         self.cfg, self.run, self.experiment = cfg, _Folder(folder), "sb3_dqn"
-        self.goal, self.first_crossing, self.rows = {}, {}, []
-        self.goal_return = cfg.eval.goal_return
-        self.eval_seconds, self._t0 = 0.0, time.perf_counter()
+        self.state, self.rows = RunState(goal_return=cfg.eval.goal_return), []
+        self.modules: dict = {}
+        self._t0 = time.perf_counter()
 
     def elapsed(self) -> float:
         return time.perf_counter() - self._t0
@@ -63,22 +64,24 @@ class SB3Session:
         try:
             yield
         finally:
-            self.eval_seconds += time.perf_counter() - t0
+            self.state.eval_seconds += time.perf_counter() - t0
 
     def record(self, figures: dict, frames: int, prefix: str | None = None) -> None:
         if prefix is not None:
             figures = {prefix + "/" + k.removeprefix("eval/"): v for k, v in figures.items()}
         elapsed = self.elapsed()
-        clocks = {"time/elapsed_s": elapsed, "time/train_s": elapsed - self.eval_seconds}
+        clocks = {"time/elapsed_s": elapsed, "time/train_s": elapsed - self.state.eval_seconds}
         self.rows.append({"step": frames, **figures, **clocks})
 
     def validated(self, frames: int, best: tuple[float, ...]) -> None:
         """After a validation: an SB3 run has no validation hook (rlpipe tune's), so nothing."""
 
-    def save(self, frames: int, state: dict, kind: str = "step", score=None) -> None:
+    def save(self, frames: int, kind: str = "step", score=None) -> None:
+        run = self.state.state_dict()
         checkpoint.save(
-            self.run.checkpoints, self.experiment, frames, self.elapsed(), state, 1, kind, score
-        )
+            self.run.checkpoints, self.experiment, frames, self.elapsed(), run, self.modules, 1,
+            kind, score,
+        )  # fmt: skip
 
 
 class SB3Policy:
@@ -123,10 +126,8 @@ def run_sb3(seed: int, frames: int, overrides: tuple[str, ...] = ()) -> dict:
         )  # fmt: skip  (SB3 seeds its env with it)
         policy = SB3Policy(model)
 
-        def state(_: int) -> dict:
-            return {"q_net": {k: v.clone() for k, v in model.policy.state_dict().items()}}
-
-        protocol = Protocol(session, state)
+        session.modules = {"q_net": model.policy}
+        protocol = Protocol(session)
         every = cfg.eval.every_frames
 
         class Validate(BaseCallback):
@@ -136,9 +137,9 @@ def run_sb3(seed: int, frames: int, overrides: tuple[str, ...] = ()) -> dict:
                 return True
 
         model.learn(total_timesteps=frames, callback=Validate())
-        session.save(frames, state(frames))
         if frames % every:
             protocol.validate(policy, frames)
+        session.save(frames)
 
         def delivered(saved: dict, _env) -> SB3Policy:
             model.policy.load_state_dict(saved["q_net"])
@@ -147,10 +148,9 @@ def run_sb3(seed: int, frames: int, overrides: tuple[str, ...] = ()) -> dict:
         summary = protocol.final(frames, delivered)
         return {
             **summary,
-            **session.first_crossing,
-            **session.goal,
+            **session.state.summary(),
             "time/total_s": session.elapsed(),
-            "time/train_s": session.elapsed() - session.eval_seconds,
+            "time/train_s": session.elapsed() - session.state.eval_seconds,
             "train/frames": frames,
             "rows": session.rows,
         }

@@ -152,8 +152,10 @@ def test_kill_9_then_resume_continues_from_the_last_checkpoint(tmp_path):
         == json.loads((reference / "summary.json").read_text())["train/frames"]
     )
     # The optimizer carried on: Adam's step count at the end is the uninterrupted run's.
-    final = checkpoint.load(checkpoint.latest(folder / "checkpoints"))["state"]
-    ref_final = checkpoint.load(checkpoint.latest(reference / "checkpoints"))["state"]
+    final = checkpoint.load(checkpoint.latest(folder / "checkpoints"))
+    ref_final = checkpoint.load(checkpoint.latest(reference / "checkpoints"))
+    assert final["run"]["progress"]["resumes"] == 1
+    final, ref_final = final["modules"], ref_final["modules"]
     adam_steps = [int(s["step"]) for s in final["optimizer"]["state"].values()]
     assert adam_steps == [int(s["step"]) for s in ref_final["optimizer"]["state"].values()]
     # The replay memory carried on: it holds frames from before the kill too.
@@ -166,44 +168,49 @@ def test_kill_9_then_resume_continues_from_the_last_checkpoint(tmp_path):
 
 
 def _assert_restores_everything(folder: Path, path: Path) -> None:
-    """What resume does with the checkpoint (dqn._restore into freshly built parts) gives back
-    the networks, the target network (not a copy of the online one), the optimizer, epsilon,
-    the replay memory and the counters."""
-    from rlpipe.algos import dqn
+    """What resume does with the checkpoint (the run state into a RunState, its modules into
+    freshly built parts by checkpoint.load_modules) gives back the counters, the networks, the
+    target network (not a copy of the online one), the optimizer, epsilon, the replay memory
+    and the training worlds' generators."""
     from rlpipe.parts import exploration, losses, nets, replay
-    from rlpipe.parts.episodes import Window
     from rlpipe.parts.update import linear_lr
     from rlpipe.run import worlds
-    from rlpipe.run.progress import Progress
+    from rlpipe.run.progress import RunState
     from rlpipe.run.session import compose_resume
 
     cfg = compose_resume(str(folder), []).cfg
-    saved = checkpoint.load(path)["state"]
-    env = worlds.make_env(cfg.env)
+    payload = checkpoint.load(path)
+    state = RunState()
+    state.load_state_dict(payload["run"])
+    assert state.state_dict() == payload["run"]
+    assert state.progress.frames == payload["frames"] and len(state.recent) == 100
+    env = worlds.training_env(cfg)
     actor = nets.q_actor(cfg.algo, env)
-    explore = exploration.egreedy(cfg.algo, env)
     loss = losses.dqn_loss(cfg.algo, actor)
     optim = losses.optimizer(cfg.algo, loss)
-    replay_buffer = replay.replay_buffer(cfg.algo, cfg.collector.total_frames)
-    progress, window = Progress(), Window()
-    schedule = linear_lr(optim, cfg.algo.lr, cfg.algo.lr_end, cfg)
-    dqn._restore(saved, actor, loss, optim, schedule, explore, replay_buffer, progress, window)
-    frames = saved["progress"]["frames"]
-    again = dqn.state(
-        cfg, actor, loss, optim, schedule, explore, replay_buffer, progress, window, frames
-    )
+    modules = {
+        "actor": actor,
+        "loss": loss,
+        "optimizer": optim,
+        "schedule": linear_lr(optim, cfg.algo.lr, cfg.algo.lr_end, cfg),
+        "exploration": exploration.egreedy(cfg.algo, env),
+        "replay": replay.replay_buffer(cfg.algo, cfg.collector.total_frames),
+        "env_generators": worlds.Generators(env),
+    }
+    saved = payload["modules"]
+    assert set(saved) == set(modules)  # every module dqn.train names
+    checkpoint.load_modules(modules, saved, path)
+    again = {name: module.state_dict() for name, module in modules.items()}
     for key, value in saved["loss"].items():
         assert torch.equal(again["loss"][key], value), key
     online = [v for k, v in saved["loss"].items() if k.startswith("value_network")]
     target = [v for k, v in saved["loss"].items() if k.startswith("target_value")]
     assert target and any(not torch.equal(a, b) for a, b in zip(online, target))
     assert again["optimizer"]["state"][0]["step"] == saved["optimizer"]["state"][0]["step"] > 0
-    assert again["epsilon"] == saved["epsilon"] < cfg.algo.epsilon_start
-    resumed = dict(again["progress"])
-    assert resumed.pop("resumes") == saved["progress"].get("resumes", 0) + 1
-    assert resumed == {k: v for k, v in saved["progress"].items() if k != "resumes"}
-    assert saved["env_generators"]  # the training worlds continue their stream on resume
-    assert len(replay_buffer) == saved["replay"]["_storage"]["_len"] > 0
+    assert again["schedule"] == saved["schedule"]
+    assert again["exploration"]["eps"] == saved["exploration"]["eps"] < cfg.algo.epsilon_start
+    assert saved["env_generators"]["states"]  # the training worlds continue their stream
+    assert len(modules["replay"]) == saved["replay"]["_storage"]["_len"] > 0
 
 
 PQN = [
@@ -253,11 +260,11 @@ def test_pqn_kill_9_then_resume_continues_its_schedules_and_optimizer(tmp_path):
     for row in resumed:
         for key in ("train/epsilon", "train/lr", "train/updates"):
             assert row[key] == expected[int(row["step"])][key], (row["step"], key)
-    final = checkpoint.load(checkpoint.latest(folder / "checkpoints"))["state"]
-    ref_final = checkpoint.load(checkpoint.latest(reference / "checkpoints"))["state"]
-    steps_of = [int(s["step"]) for s in final["optimizer"]["state"].values()]
+    final = checkpoint.load(checkpoint.latest(folder / "checkpoints"))
+    ref_final = checkpoint.load(checkpoint.latest(reference / "checkpoints"))["modules"]
+    steps_of = [int(s["step"]) for s in final["modules"]["optimizer"]["state"].values()]
     assert steps_of == [int(s["step"]) for s in ref_final["optimizer"]["state"].values()]
-    assert final["progress"]["resumes"] == 1 and final["env_generators"]
+    assert final["run"]["progress"]["resumes"] == 1 and final["modules"]["env_generators"]
     summary = json.loads((folder / "summary.json").read_text())
     assert summary["train/frames"] == 4096
 
@@ -385,7 +392,7 @@ def test_nonfinite_loss_stops_naming_step_and_metric(tmp_path):
     assert str(last) in line
     payload = checkpoint.load(last, "mars_rover_dqn")
     assert payload["frames"] < frame
-    assert all(torch.isfinite(v).all() for v in payload["state"]["actor"].values())
+    assert all(torch.isfinite(v).all() for v in payload["modules"]["actor"].values())
     assert not (folder / "summary.json").exists()
 
 

@@ -43,12 +43,12 @@ def test_restored_training_worlds_continue_their_stream():
     cfg = compose_run(["experiment=lander_dqn", "env.num_envs=4", "+env.options.max_steps=20"]).cfg
     env = worlds.training_env(cfg)
     env.rollout(60, break_when_any_done=False)  # three episodes per lander
-    saved = {"env_generators": worlds.generator_states(env)}
+    saved = worlds.Generators(env).state_dict()
     following = env.reset()["observation"]
     fresh = worlds.training_env(cfg)
     first = fresh.reset()["observation"]
     resumed = worlds.training_env(cfg)
-    worlds.restore_generators(resumed, saved)
+    worlds.Generators(resumed).load_state_dict(saved)
     assert torch.equal(resumed.reset()["observation"], following)
     assert not torch.equal(following, first), "a resumed run must not replay the first episodes"
 
@@ -311,5 +311,5 @@ def test_the_lab_criterion_is_checked_at_every_episode_end():
     ends = sorted([(k, 0) for k in range(0, t, 3)] + [(k, 1) for k in range(1, t, 2)])
     returns = [3.0 if env == 0 else 0.0 for _, env in ends]
     first = next(i for i in range(99, len(returns)) if np.mean(returns[i - 99 : i + 1]) >= 1.0)
-    assert window.solved == (first + 1, 1000 + (ends[first][0] + 1) * n)
+    assert window.state.solved == (first + 1, 1000 + (ends[first][0] + 1) * n)
     assert window.episodes == len(ends)

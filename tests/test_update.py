@@ -142,16 +142,10 @@ def test_the_schedule_falls_linearly_over_the_frames_and_resumes():
     saved_optim, saved = _schedule(lr_end=0.1)
     for _ in range(4):
         step_schedule(saved)
-    state = {"schedule": saved.state_dict()}
     optim2, resumed = _schedule(lr_end=0.1)
     optim2.load_state_dict(saved_optim.state_dict())
-    resumed.restore({**state, "progress": {"frames": 400}})
+    resumed.load_state_dict(saved.state_dict())
     assert step_schedule(resumed) == pytest.approx(expected[5])
-    # a checkpoint from before schedules were saved: the batches its frames count
-    optim3, old = _schedule(lr_end=0.1)
-    optim3.load_state_dict(saved_optim.state_dict())
-    old.restore({"progress": {"frames": 400}})
-    assert step_schedule(old) == pytest.approx(expected[5])
 
 
 def test_a_constant_rate_and_the_annealing_to_zero():

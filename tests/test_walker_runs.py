@@ -48,10 +48,10 @@ def test_walker_worlds_follow_the_runs_streams_and_resume_them():
     other = worlds.training_env(_cfg("seed=1", *small, "+env.options.start_state=3"))
     rollout = first.rollout(15, break_when_any_done=False)  # three episodes per walker
     assert torch.equal(rollout["state"][:, 0], torch.full((4,), 3))  # start_state reached it
-    saved = {"env_generators": worlds.generator_states(first)}
+    saved = worlds.Generators(first).state_dict()
     following = first.reset()["observation"]
     resumed = worlds.training_env(cfg)
-    worlds.restore_generators(resumed, saved)
+    worlds.Generators(resumed).load_state_dict(saved)
     assert torch.equal(resumed.reset()["observation"], following)
     start = again.reset()["observation"]
     assert not torch.equal(start, following)  # a resumed run does not replay its start

@@ -21,7 +21,6 @@ from rlpipe.parts.episodes import EpisodeStacks, Window
 from rlpipe.parts.update import UpdateStep, linear_lr, step_schedule
 from rlpipe.run import bookkeeping, worlds
 from rlpipe.run.bookkeeping import NonFiniteError
-from rlpipe.run.progress import Progress
 from rlpipe.run.session import Algorithm
 from rlpipe.scale import collectors
 from rlpipe.tabular import value_iteration
@@ -73,29 +72,28 @@ def train(session) -> dict:
     loss, optim = learner.loss, learner.optim
     schedule = linear_lr(optim, algo.lr, algo.lr_end, cfg)
     stacks = EpisodeStacks() if algo.train_on == "episode_end" else None
-    progress = Progress(frames=session.start_frames)
-    window = Window(session.solve_at)
-    if session.resume_state is not None:
-        with session.restoring():
-            saved = session.resume_state
-            _restore(saved, actor, loss, optim, schedule, explore, replay_buffer, progress, window)
-            worlds.restore_generators(env, saved)
+    modules = {
+        "actor": actor,
+        "loss": loss,
+        "optimizer": optim,
+        "schedule": schedule,
+        "exploration": explore,
+    }
+    if cfg.checkpoint.replay_buffer:
+        modules["replay"] = replay_buffer
+    if not cfg.collector.remote:  # workers in other processes keep their own generators
+        modules["env_generators"] = worlds.Generators(env)
+    # (a checkpoint saved without the replay buffer, or by workers, leaves those fresh)
+    session.checkpointed(modules, optional=("replay", "env_generators"))
+    progress = session.state.progress
+    window = Window(session.solve_at, session.state)
     # n-step returns on the learner's side, after the episodes are counted from the batch's
     # own done flags (the windows' flags mark an episode's end up to n times).
     n_step = replay.NStepReturns(algo.gamma, algo.n_step) if algo.n_step > 1 else None
     policy = TensorDictSequential(actor, explore)
     collector = collectors.collector(cfg, env, policy, progress, device)
     weights = collectors.WeightSync(cfg.collector, collector, policy)
-    books = bookkeeping.Bookkeeping(
-        session,
-        worlds.OnDevice(actor, device),
-        window,
-        progress,
-        lambda at: state(
-            cfg, actor, loss, optim, schedule, explore, replay_buffer, progress, window, at
-        ),
-        train_env=None if cfg.collector.remote else env,
-    )
+    books = bookkeeping.Bookkeeping(session, worlds.OnDevice(actor, device), window)
 
     def step(sample) -> None:
         with bookkeeping.at_frame(progress.frames):
@@ -136,40 +134,11 @@ def train(session) -> dict:
     return books.finish(frames, q_table)
 
 
-def greedy_policy(cfg, state, env):
-    """The greedy Q-network of a checkpoint, for `rlpipe eval`."""
+def greedy_policy(cfg, modules, env):
+    """The greedy Q-network of a checkpoint's modules, for `rlpipe eval`."""
     actor = nets.q_actor(cfg.algo, env)
-    actor.load_state_dict(state["actor"])
+    actor.load_state_dict(modules["actor"])
     return actor
-
-
-def state(
-    cfg, actor, loss, optim, schedule, explore, replay_buffer, progress, window, frames
-) -> dict:
-    saved = {
-        "actor": actor.state_dict(),
-        "loss": loss.state_dict(),
-        "optimizer": optim.state_dict(),
-        "schedule": schedule.state_dict(),
-        "epsilon": explore.eps.item(),
-        "progress": {**progress.state_dict(), "frames": frames},
-        "recent_returns": list(window.recent),
-    }
-    if cfg.checkpoint.replay_buffer:
-        saved["replay"] = replay_buffer.state_dict()
-    return saved
-
-
-def _restore(saved, actor, loss, optim, schedule, explore, replay_buffer, progress, window) -> None:
-    actor.load_state_dict(saved["actor"])
-    loss.load_state_dict(saved["loss"])
-    optim.load_state_dict(saved["optimizer"])
-    schedule.restore(saved)
-    explore.eps.fill_(saved["epsilon"])
-    progress.resume_from(saved["progress"])
-    window.recent.extend(saved["recent_returns"])
-    if "replay" in saved:
-        replay_buffer.load_state_dict(saved["replay"])
 
 
 def _step_exploration(algo, explore, replay_buffer, batch_frames, frames, cfg, progress) -> None:

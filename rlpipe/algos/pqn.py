@@ -23,7 +23,6 @@ from rlpipe.parts import exploration, losses, nets
 from rlpipe.parts.episodes import Window
 from rlpipe.parts.update import UpdateStep, linear_lr, step_schedule
 from rlpipe.run import bookkeeping, worlds
-from rlpipe.run.progress import Progress
 from rlpipe.run.session import Algorithm
 from rlpipe.scale import collectors
 
@@ -84,22 +83,14 @@ def train(session) -> dict:
     optim = losses.optimizer(algo, loss)
     step = UpdateStep(actor.parameters(), optim, algo)
     schedule = linear_lr(optim, algo.lr, algo.lr_end, cfg)
-    progress = Progress(frames=session.start_frames)
-    window = Window(session.solve_at)
-    if session.resume_state is not None:
-        with session.restoring():
-            _restore(session.resume_state, actor, optim, schedule, progress, window)
-            worlds.restore_generators(env, session.resume_state)
+    # epsilon follows from the frames: no module of its own
+    modules = {"actor": actor, "optimizer": optim, "schedule": schedule}
+    session.checkpointed({**modules, "env_generators": worlds.Generators(env)})
+    progress = session.state.progress
+    window = Window(session.solve_at, session.state)
     explore.eps = world_epsilons(algo, epsilon_at(algo, progress.frames), cfg.env.num_envs)
     collector = collectors.collector(cfg, env, TensorDictSequential(actor, explore), progress)
-    books = bookkeeping.Bookkeeping(
-        session,
-        actor,
-        window,
-        progress,
-        lambda at: state(actor, optim, schedule, progress, window, algo, at),
-        train_env=env,
-    )
+    books = bookkeeping.Bookkeeping(session, actor, window)
     for rollout in collector:
         progress.frames += rollout.numel()
         frames = progress.frames
@@ -136,26 +127,6 @@ def _check(cfg) -> None:
             f"at most collector.frames_per_batch ({c.frames_per_batch})",
             "is too large",
         )
-
-
-def state(actor, optim, schedule, progress, window, algo, frames) -> dict:
-    """What a PQN checkpoint holds (epsilon and the learning rate follow from the frames)."""
-    return {
-        "actor": actor.state_dict(),
-        "optimizer": optim.state_dict(),
-        "schedule": schedule.state_dict(),
-        "epsilon": epsilon_at(algo, frames),
-        "progress": {**progress.state_dict(), "frames": frames},
-        "recent_returns": list(window.recent),
-    }
-
-
-def _restore(saved, actor, optim, schedule, progress, window) -> None:
-    actor.load_state_dict(saved["actor"])
-    optim.load_state_dict(saved["optimizer"])
-    schedule.restore(saved)
-    progress.resume_from(saved["progress"])
-    window.recent.extend(saved["recent_returns"])
 
 
 ALGORITHM = Algorithm(train=train, policy=dqn.greedy_policy, discrete_actions=True)

@@ -21,10 +21,11 @@ from __future__ import annotations
 import torch
 
 from rlpipe.parts import losses, nets
-from rlpipe.parts.episodes import RECENT_EPISODES, EpisodeStacks
+from rlpipe.parts.episodes import EpisodeStacks
 from rlpipe.parts.update import UpdateStep, step_schedule
 from rlpipe.run import bookkeeping, worlds
 from rlpipe.run.evaluate import run_episodes
+from rlpipe.run.progress import RECENT_EPISODES
 from rlpipe.run.session import Algorithm
 from rlpipe.tabular import policy_iteration
 from rlpipe.tabular.runs import TablePolicy
@@ -81,7 +82,7 @@ def train(session) -> dict:
         if run.books.after_batch(frames, {"train/lr": lr}):
             break
     run.collector.shutdown()
-    recent = list(window.recent)
+    recent = list(session.state.recent)
     full = len(recent) == RECENT_EPISODES
     return run.books.finish(
         progress.frames, {"train/return_last_100": sum(recent) / len(recent)} if full else {}
@@ -105,7 +106,7 @@ def _reference(session) -> dict[str, float]:
     returns = run_episodes(env, TablePolicy(policy), cfg.eval.episodes)
     value = returns.summary()["eval/mean_return"]
     if cfg.eval.goal_fraction is not None:
-        session.goal_return = cfg.eval.goal_fraction * value
+        session.state.goal_return = cfg.eval.goal_fraction * value
     return {REFERENCE_KEY: value}
 
 

@@ -28,7 +28,7 @@ def evaluate_run(
     episodes = episodes or cfg.eval.test_episodes
     env = worlds.episodes_env(cfg, "test", episodes)
     try:
-        policy = ALGOS[cfg.algo.name].policy(cfg, payload["state"], env)
+        policy = ALGOS[cfg.algo.name].policy(cfg, payload["modules"], env)
         stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
         done = recorded_episodes(env, policy, episodes, video or 0, run.videos, f"eval-{stamp}")
     finally:

@@ -137,7 +137,7 @@ def export_run(
     env = worlds.make_env(cfg.env, num_envs=2, seed=stream(cfg.seed, "test"))
     try:
         module = greedy_module(
-            cfg, ALGOS[cfg.algo.name].policy(cfg, payload["state"], env), run_dir
+            cfg, ALGOS[cfg.algo.name].policy(cfg, payload["modules"], env), run_dir
         )
         example = env.reset()["observation"]
         meta = describe(cfg, env, example, payload, run_dir, checkpoint_choice)

@@ -45,7 +45,7 @@ def run_policy(
     cfg, payload = run_checkpoint(run_dir, choice)
     seed = stream(cfg.seed, "test") if seed is None else seed
     env = worlds.make_env(cfg.env, num_envs=num_envs, seed=seed)
-    return cfg, env, ALGOS[cfg.algo.name].policy(cfg, payload["state"], env)
+    return cfg, env, ALGOS[cfg.algo.name].policy(cfg, payload["modules"], env)
 
 
 @torch.no_grad()

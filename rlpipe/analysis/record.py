@@ -40,7 +40,7 @@ def _policy_env(run_dir: str, episodes: int, checkpoint: str, command: str):
             f"{cfg.env.name!r}, which MuJoCo does not draw"
         )
     env = worlds.episodes_env(cfg, "test", episodes)
-    return cfg, payload, env, ALGOS[cfg.algo.name].policy(cfg, payload["state"], env)
+    return cfg, payload, env, ALGOS[cfg.algo.name].policy(cfg, payload["modules"], env)
 
 
 def label(frame: np.ndarray, lines: list[str]) -> np.ndarray:

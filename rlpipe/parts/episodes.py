@@ -4,31 +4,30 @@ handed over as they end)."""
 
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
 import torch
 from tensordict import TensorDict
 
-RECENT_EPISODES = 100
-"""Episodes in the lecture lab's "solved" average (train/return_last_100)."""
+from rlpipe.run.progress import RECENT_EPISODES, RunState
 
 
 class Window:
-    """Training statistics since the last log row, and the last 100 episode returns.
+    """Training statistics since the last log row; the last 100 episode returns go to the run
+    state ``state`` (its ``recent``).
 
     With a ``solve_at`` return, the lecture lab's "solved" is checked at every episode's end:
-    ``solved`` becomes (episodes, frames) of the first episode after which the last 100 average
-    at least that much (episodes in the order they ended; frames where that episode ended)."""
+    ``state.solved`` becomes (episodes, frames) of the first episode after which the last 100
+    average at least that much (episodes in the order they ended; frames where that episode
+    ended)."""
 
-    def __init__(self, solve_at: float | None = None):
+    def __init__(self, solve_at: float | None = None, state: RunState | None = None):
         self.values: dict[str, list[float]] = {}
         self.returns: list[float] = []
         self.lengths: list[float] = []
         self.successes: list[bool] = []
-        self.recent: deque[float] = deque(maxlen=RECENT_EPISODES)
-        self.solve_at, self.solved = solve_at, None
-        self.episodes = 0
+        self.state = state or RunState()
+        self.solve_at = solve_at
+        self.episodes = self.state.progress.episodes  # a resumed run's count goes on
         self.action_counts: torch.Tensor | None = None
 
     def add(self, metrics: dict) -> None:
@@ -45,8 +44,8 @@ class Window:
         if count:
             returns = batch["next", "episode_reward"].squeeze(-1)[done].tolist()
             self.returns += returns
-            if self.solve_at is None or self.solved is not None:
-                self.recent.extend(returns)
+            if self.solve_at is None or self.state.solved is not None:
+                self.state.recent.extend(returns)
             else:
                 self._check_solved(batch, done, frames_before)
             self.episodes += count
@@ -87,14 +86,15 @@ class Window:
         returns = batch["next", "episode_reward"].squeeze(-1)
         per_step = done[..., 0].numel()  # frames a time step of the batch holds
         for k, position in enumerate(where[order].tolist()):
-            self.recent.append(float(returns[tuple(position)]))
-            if self.solved is None and self.criterion_holds():
+            self.state.recent.append(float(returns[tuple(position)]))
+            if self.state.solved is None and self.criterion_holds():
                 frames = frames_before + (position[-1] + 1) * per_step
-                self.solved = (self.episodes + k + 1, frames)
+                self.state.solved = (self.episodes + k + 1, frames)
 
     def recent_mean(self) -> float | None:
         """The average of the last 100 episode returns, once there are 100."""
-        return float(np.mean(self.recent)) if len(self.recent) == RECENT_EPISODES else None
+        recent = self.state.recent
+        return float(np.mean(recent)) if len(recent) == RECENT_EPISODES else None
 
     def criterion_holds(self) -> bool:
         """Whether the last 100 returns average at least ``solve_at`` (the lab's "solved")."""

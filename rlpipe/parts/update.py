@@ -56,24 +56,7 @@ class UpdateStep:
         }
 
 
-class BatchSchedule(LambdaLR):
-    """torch's LambdaLR stepped once per collected batch (``last_epoch``: the batches so far),
-    which knows the batch's frames, so that it restores from any checkpoint."""
-
-    def __init__(self, optim, factor, frames_per_batch: int):
-        self.frames_per_batch = frames_per_batch
-        super().__init__(optim, factor)
-
-    def restore(self, saved: dict) -> None:
-        """A checkpoint's schedule state; one written before schedules were saved resumes at
-        the batch its frames count (its optimizer state holds the rate)."""
-        if "schedule" in saved:
-            self.load_state_dict(saved["schedule"])
-        else:
-            self.last_epoch = saved["progress"]["frames"] // self.frames_per_batch
-
-
-def linear_lr(optim, lr: float, lr_end: float | None, cfg) -> BatchSchedule:
+def linear_lr(optim, lr: float, lr_end: float | None, cfg) -> LambdaLR:
     """The learning rate falling linearly from ``lr`` to ``lr_end`` over
     collector.total_frames, stepped after each batch's updates (the batch collected after ``b``
     batches trains at the rate of frame ``b * frames_per_batch``); ``lr_end`` None: constant."""
@@ -83,7 +66,7 @@ def linear_lr(optim, lr: float, lr_end: float | None, cfg) -> BatchSchedule:
     def factor(batches: int) -> float:
         return 1.0 + min(batches * per_batch, 1.0) * (end / lr - 1.0)
 
-    return BatchSchedule(optim, factor, cfg.collector.frames_per_batch)
+    return LambdaLR(optim, factor)
 
 
 def step_schedule(schedule: LambdaLR) -> float:

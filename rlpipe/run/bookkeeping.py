@@ -8,15 +8,12 @@ from __future__ import annotations
 
 import contextlib
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 
 import torch
-from torchrl.envs import EnvBase
 
 from rlpipe.config import RlpipeError
 
-from . import worlds
-from .progress import Progress
 from .protocol import Protocol
 
 
@@ -81,43 +78,19 @@ class Bookkeeping:
     """What a loop does after each collected batch besides learning: a row of training
     statistics every ``logger.every_frames``, a validation every ``eval.every_frames`` (with
     ``reference`` figures beside it; the best checkpoint and confirmed goals follow from it,
-    protocol.py), a checkpoint every ``checkpoint.every_frames``; and whether to stop (the goal
-    confirmed with ``eval.stop_at_goal``, a signal, ``total_frames``).
+    protocol.py), a checkpoint every ``checkpoint.every_frames`` (the run state and the modules
+    the loop named with ``session.checkpointed``); and whether to stop (the goal confirmed with
+    ``eval.stop_at_goal``, a signal, ``total_frames``). The counters it logs are the run
+    state's (``session.state.progress``)."""
 
-    ``progress`` is the loop's own counters (run.progress.Progress), read when logging;
-    ``state(frames)`` builds the checkpoint, to which the generators of
-    ``train_env`` (the learner's own training worlds; None when workers collect) are added, so
-    that a resumed run continues their episode stream.
-    """
-
-    def __init__(
-        self,
-        session,
-        actor,
-        window,
-        progress: Progress,
-        state: Callable[[int], dict],
-        train_env: EnvBase | None = None,
-        reference: dict | None = None,
-    ):
-        self.session, self.actor = session, actor
-        self.window, self.progress, self.train_env = window, progress, train_env
-        self._state = state
+    def __init__(self, session, actor, window, reference: dict | None = None):
+        self.session, self.actor, self.window = session, actor, window
+        self.state, self.progress = session.state, session.state.progress
         self.reference = reference or {}
-        self.protocol = Protocol(session, self.state)
-        self.schedule = Schedule(session.cfg, progress.frames)
-        crossing = session.first_crossing
-        if "solved/episodes" in crossing:  # a resumed run: solved before
-            window.solved = (crossing["solved/episodes"], crossing["solved/frames"])
-        self.solved_seen = window.solved is not None
-        self.tick, self.tick_frames = time.perf_counter(), progress.frames
+        self.protocol = Protocol(session)
+        self.schedule = Schedule(session.cfg, self.progress.frames)
+        self.tick, self.tick_frames = time.perf_counter(), self.progress.frames
         self.validated_at: int | None = None
-
-    def state(self, frames: int) -> dict:
-        saved = self._state(frames)
-        if self.train_env is not None:
-            saved["env_generators"] = worlds.generator_states(self.train_env)
-        return saved
 
     def after_batch(self, frames: int, metrics: dict | None = None) -> bool:
         """Log, validate and checkpoint where due (``metrics`` join the log row); True when
@@ -134,19 +107,17 @@ class Bookkeeping:
             }
             session.log(row, frames)
             self.tick, self.tick_frames = now, frames
-        solved_now = self.window.solved is not None and not self.solved_seen
-        if solved_now:  # the lab's criterion
-            self.solved_seen = True
-            episodes, at = self.window.solved
-            session.first_crossing.update({"solved/episodes": episodes, "solved/frames": at})
-            if not self.protocol.confirmed:
-                self.protocol.confirm(self.actor, frames, self._extra())
+        # The lab's criterion, met in this batch (nothing else calls for a confirmation with
+        # eval.goal_on=train_last_100, so none was tried before it).
+        solved_now = self.state.solved is not None and self.state.confirmations == 0
+        if solved_now:
+            self.protocol.confirm(self.actor, frames, self._extra())
         if self.schedule.due("eval", frames):
             self.validate(frames)
             if not solved_now:
                 self.reconfirm(frames)
         if self.schedule.due("save", frames):
-            session.save(frames, self.state(frames))
+            session.save(frames)
         if (self.protocol.confirmed and cfg.eval.stop_at_goal) or session.stop_requested():
             return True
         return frames >= cfg.collector.total_frames
@@ -159,22 +130,26 @@ class Bookkeeping:
         """After the lab's criterion and a failed confirmation: at each validation where the
         last 100 training episodes still average the goal, the policy is confirmed afresh on new
         held-out episodes (as a later crossing is with eval.goal_on=eval)."""
-        if self.solved_seen and not self.protocol.confirmed and self.window.criterion_holds():
+        solved = self.state.solved is not None
+        if solved and not self.protocol.confirmed and self.window.criterion_holds():
             self.protocol.confirm(self.actor, frames, self._extra())
 
     def _extra(self) -> dict:
         return {"train/episodes": self.progress.episodes}  # for goal/episodes
 
     def finish(self, frames: int, extra: dict | None = None) -> dict:
-        """The final checkpoint, a validation of the final policy (it may be the best), and
-        the test evaluation of the delivered policy; returns the run's summary (``extra`` and
-        the reference figures included)."""
+        """A validation of the final policy (it may be the best), the final checkpoint (the
+        last written at ``frames``, so a resume from it knows that validation) and the test
+        evaluation of the delivered policy; returns the run's summary (``extra`` and the
+        reference figures included)."""
         session = self.session
-        session.save(frames, self.state(frames))
         if self.validated_at != frames and not session.stop_requested():
             self.validate(frames)
+        session.save(frames)
         algorithm, cfg = session.algorithm, session.cfg
-        final = self.protocol.final(frames, lambda state, env: algorithm.policy(cfg, state, env))
+        final = self.protocol.final(
+            frames, lambda modules, env: algorithm.policy(cfg, modules, env)
+        )
         return {
             **final,
             **self.reference,

@@ -2,7 +2,7 @@
 
 Three kinds, by file name:
 
-    step_<frames>.pt        the rotation a resume continues from (the newest checkpoint.keep)
+    step_<frames>.pt        the rotation (the newest checkpoint.keep)
     best_<frames>.pt        the one with the best validation score so far (one file)
     confirmed_<frames>.pt   the policy whose goal was confirmed on held-out episodes (one file)
 
@@ -12,19 +12,25 @@ is the confirmed one, else the best, else the newest (``delivered``). TorchRL's
 rlpipe's checkpoints stay single torch.save files written atomically (the fault tests rely on
 it), and this rotation keeps the best beside the newest in the same way.
 
-A checkpoint is a dict saved with torch.save:
+A checkpoint is a dict saved with torch.save, the same in every kind:
 
-    format          CHECKPOINT_FORMAT (bumped when the layout changes)
+    format          CHECKPOINT_FORMAT (bumped when the layout changes; another one is refused)
     experiment      the experiment that wrote it (a resume from another one is refused)
     kind            "step", "best" or "confirmed"
     frames          environment frames collected when it was taken
     time_s          training wall-clock seconds so far
     rng             Python, NumPy and torch generator states
     score           best and confirmed: the validation (or confirmation) figures behind it
-    state           the algorithm's own state (networks, optimizer, epsilon, replay buffer, the
-                    training worlds' generators, ...), the same in every kind
+    run             the run state (run.progress.RunState.state_dict(): counters, recent
+                    returns, goal, first crossing, confirmations, best score)
+    modules         {name: state_dict()} of every module the algorithm named with
+                    Session.checkpointed (actor, loss, optimizer, schedule, exploration,
+                    replay buffer, the training worlds' generators, ...)
 
-A resume continues from the newest checkpoint of any kind (``newest``).
+A resume continues from the newest checkpoint of any kind (``newest``): the run state is loaded
+by the Session, the modules by ``load_modules``, each under its own name. Format 2 (before the
+run state: one "state" dict of each family's own keys) converts with
+scripts/upgrade_checkpoint.py.
 """
 
 from __future__ import annotations
@@ -37,9 +43,9 @@ import random
 import re
 import time
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import torch
@@ -48,7 +54,7 @@ from rlpipe.config import RlpipeError
 
 from .fileio import atomic_open
 
-CHECKPOINT_FORMAT = 2
+CHECKPOINT_FORMAT = 3
 KINDS = ("step", "best", "confirmed")
 _NAMES = {kind: re.compile(rf"{kind}_(\d+)\.pt$") for kind in KINDS}
 _NAME = _NAMES["step"]
@@ -60,6 +66,14 @@ waits to be killed, so that a test's SIGKILL lands during a write, never after i
 everywhere outside those tests, it costs one lookup per save."""
 HELD_MARK = ".write-held"
 _writes = itertools.count(1)
+
+
+class Stateful(Protocol):
+    """What a checkpoint holds of a module: torch's state_dict protocol."""
+
+    def state_dict(self) -> Any: ...
+
+    def load_state_dict(self, state: Any) -> Any: ...
 
 
 def rng_state() -> dict[str, Any]:
@@ -81,13 +95,15 @@ def save(
     experiment: str,
     frames: int,
     time_s: float,
-    state: dict[str, Any],
+    run: dict[str, Any],
+    modules: Mapping[str, Stateful],
     keep: int,
     kind: str = "step",
     score: dict[str, Any] | None = None,
 ) -> Path:
-    """Write checkpoints/<kind>_<frames>.pt atomically; keep the newest ``keep`` step files, and
-    one file of each other kind (the new one)."""
+    """Write checkpoints/<kind>_<frames>.pt atomically (``run``: the run state's state_dict;
+    each of ``modules`` under its name); keep the newest ``keep`` step files, and one file of
+    each other kind (the new one)."""
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{kind}_{frames:012d}.pt"
     payload = {
@@ -98,7 +114,8 @@ def save(
         "time_s": time_s,
         "rng": rng_state(),
         "score": score,
-        "state": state,
+        "run": run,
+        "modules": {name: module.state_dict() for name, module in modules.items()},
     }
     held = _held(path)
     with atomic_open(path, "wb") as handle:
@@ -158,13 +175,31 @@ def remove_partial_writes(folder: Path) -> list[Path]:
     return stale
 
 
+def load_modules(
+    modules: Mapping[str, Stateful],
+    saved: Mapping[str, Any],
+    path: Path | None,
+    optional: tuple[str, ...] = (),
+) -> None:
+    """Each of ``modules`` loads its state from a checkpoint's ``saved`` modules, by name; one
+    the checkpoint lacks keeps its fresh state only where ``optional`` names it (a replay buffer
+    saved only with checkpoint.replay_buffer). Anything that does not fit: one line."""
+    with restoring(path):
+        for name, module in modules.items():
+            if name in saved:
+                module.load_state_dict(saved[name])
+            elif name not in optional:
+                raise ValueError(f"it holds no {name!r}; it holds {', '.join(sorted(saved))}")
+
+
 @contextlib.contextmanager
 def restoring(path: Path | None) -> Iterator[None]:
-    """Around loading a checkpoint's state into the run's networks: a checkpoint whose shapes
-    or entries do not fit (another env, other network sizes) ends with one clear line."""
+    """Around loading a checkpoint into the run (its state, its modules, its generators): a
+    checkpoint whose shapes or entries do not fit (another env, other network sizes) ends with
+    one clear line."""
     try:
         yield
-    except (RuntimeError, KeyError, ValueError, IndexError) as err:
+    except (RuntimeError, KeyError, ValueError, IndexError, TypeError, AttributeError) as err:
         first = str(err).strip().splitlines()
         detail = next((line.strip() for line in first[1:] if line.strip()), "") or (
             first[0] if first else type(err).__name__
@@ -208,6 +243,17 @@ def delivered(folder: Path) -> Path | None:
     return latest(folder, "confirmed") or latest(folder, "best") or latest(folder)
 
 
+_LAYOUT = {
+    "experiment": str,
+    "kind": str,
+    "frames": int,
+    "time_s": float,
+    "rng": dict,
+    "run": dict,
+    "modules": dict,
+}
+"""The type of each entry of a checkpoint (``load`` checks them)."""
+
 CHOICES = ("delivered", "latest", "best", "confirmed")
 """What `checkpoint=...` may name besides a frame count."""
 
@@ -244,9 +290,21 @@ def load(path: Path, experiment: str | None = None) -> dict[str, Any]:
             f"checkpoint {str(path)!r} is unreadable ({reason}); allowed: a "
             "complete checkpoint written by rlpipe"
         ) from None
-    if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
+    if not isinstance(payload, dict) or "format" not in payload:
         raise RlpipeError(
-            f"checkpoint {str(path)!r} is not an rlpipe checkpoint of format {CHECKPOINT_FORMAT}"
+            f"checkpoint {str(path)!r} is not an rlpipe checkpoint (no format); allowed: a "
+            f"checkpoint written by rlpipe (format {CHECKPOINT_FORMAT})"
+        )
+    if payload["format"] != CHECKPOINT_FORMAT:
+        raise RlpipeError(
+            f"checkpoint {str(path)!r} is of format {payload['format']!r}; allowed: format "
+            f"{CHECKPOINT_FORMAT} (scripts/upgrade_checkpoint.py converts format 2)"
+        )
+    wrong = next((k for k, kind in _LAYOUT.items() if not isinstance(payload.get(k), kind)), None)
+    if wrong is not None:
+        raise RlpipeError(
+            f"checkpoint {str(path)!r} is corrupt (its {wrong!r} is missing or not a "
+            f"{_LAYOUT[wrong].__name__}); allowed: a complete checkpoint written by rlpipe"
         )
     if experiment is not None and payload["experiment"] != experiment:
         raise RlpipeError(

@@ -31,19 +31,14 @@ Policy = Callable[[Any], Any]
 
 
 class Protocol:
-    """Validation, confirmation and test episodes of one run (see the module's docstring).
+    """Validation, confirmation and test episodes of one run (see the module's docstring). What
+    they decide (the best score, the confirmations, the goal) goes to the run state,
+    ``session.state``; the best and confirmed checkpoints are ``session.save``'s."""
 
-    ``state(frames)`` builds the checkpoint the best and confirmed files hold."""
-
-    def __init__(self, session, state: Callable[[int], dict]):
-        self.session, self.cfg, self.state = session, session.cfg, state
+    def __init__(self, session):
+        self.session, self.cfg, self.state = session, session.cfg, session.state
         ev = self.cfg.eval
         self.validation_env = worlds.episodes_env(self.cfg, "validation", ev.episodes)
-        self.best_score: tuple[float, ...] | None = None
-        best = checkpoint.latest(session.run.checkpoints, "best")
-        if best is not None:  # a resumed run keeps its best so far
-            self.best_score = tuple(checkpoint.load(best)["score"]["score"])
-        self.confirmations = int(session.first_crossing.get("confirm/attempts", 0))
 
     # ------------------------------------------------------------ scores and goals
     def score(self, figures: dict[str, float], prefix: str = "eval") -> tuple[float, ...]:
@@ -57,7 +52,7 @@ class Protocol:
 
     def meets_goal(self, figures: dict[str, float], prefix: str) -> bool:
         """Whether ``prefix/*`` figures meet the goal (mean return and/or success rate)."""
-        ev, goal_return = self.cfg.eval, self.session.goal_return
+        ev, goal_return = self.cfg.eval, self.state.goal_return
         if goal_return is None and ev.goal_success_rate is None:
             return False
         if goal_return is not None and figures[f"{prefix}/mean_return"] < goal_return:
@@ -69,7 +64,7 @@ class Protocol:
 
     @property
     def confirmed(self) -> bool:
-        return "goal/frames" in self.session.goal
+        return self.state.confirmed
 
     # ------------------------------------------------------------ the three kinds
     def validate(self, policy: Policy, frames: int, extra: dict | None = None) -> bool:
@@ -82,28 +77,27 @@ class Protocol:
             worlds.reseed(self.validation_env, stream(self.cfg.seed, "validation"))
             figures = run_episodes(self.validation_env, policy, self.cfg.eval.episodes).summary()
         session.record(figures | (extra or {}), frames)
-        score = self.score(figures)
-        if self.best_score is None or score > self.best_score:
-            self.best_score = score
-            session.save(frames, self.state(frames), kind="best", score=_score(score, figures))
+        score, state = self.score(figures), self.state
+        if state.best_score is None or score > state.best_score:
+            state.best_score = score
+            session.save(frames, kind="best", score=_score(score, figures))
         calls = self.cfg.eval.goal_on == "eval"  # else only the lab's criterion calls for one
         if calls and not self.confirmed and self.meets_goal(figures, "eval"):
             self.confirm(policy, frames, extra)
-        session.validated(frames, self.best_score)
+        session.validated(frames, state.best_score)
         return self.confirmed
 
     def confirm(self, policy: Policy, frames: int, extra: dict | None = None) -> bool:
         """Play ``eval.confirm_episodes`` fresh held-out episodes: the goal counts if they meet
         it (the confirmed checkpoint is saved and ``goal/*`` recorded)."""
-        session, ev, extra = self.session, self.cfg.eval, extra or {}
-        crossing = session.first_crossing
-        if "first_crossing/frames" not in crossing:  # (the lab's solved/* may be there)
-            crossing.update(
-                {"first_crossing/frames": frames, "first_crossing/seconds": session.elapsed()}
-            )
-        env = worlds.episodes_env(self.cfg, "confirm", ev.confirm_episodes, self.confirmations)
-        self.confirmations += 1
-        crossing["confirm/attempts"] = self.confirmations
+        session, state, ev, extra = self.session, self.state, self.cfg.eval, extra or {}
+        if not state.first_crossing:
+            state.first_crossing = {
+                "first_crossing/frames": frames,
+                "first_crossing/seconds": session.elapsed(),
+            }
+        env = worlds.episodes_env(self.cfg, "confirm", ev.confirm_episodes, state.confirmations)
+        state.confirmations += 1
         try:
             with session.evaluating():
                 figures = run_episodes(env, policy, ev.confirm_episodes).summary("confirm")
@@ -112,29 +106,29 @@ class Protocol:
         session.record(figures, frames)
         if not self.meets_goal(figures, "confirm"):
             return False
-        session.goal = {
+        state.goal = {
             "goal/frames": frames,
             "goal/seconds": session.elapsed(),
-            "goal/train_seconds": session.elapsed() - session.eval_seconds,
-            "goal/confirmations": self.confirmations,
+            "goal/train_seconds": session.elapsed() - state.eval_seconds,
+            "goal/confirmations": state.confirmations,
             **{"goal/" + k.replace("/", "_"): v for k, v in figures.items()},
             **({"goal/episodes": extra["train/episodes"]} if "train/episodes" in extra else {}),
         }
         score = _score(self.score(figures, "confirm"), figures)
-        session.save(frames, self.state(frames), kind="confirmed", score=score)
+        session.save(frames, kind="confirmed", score=score)
         return True
 
     def final(self, frames: int, policy_of: Callable[[dict, EnvBase], Policy]) -> dict:
-        """The test evaluation of the delivered policy (``policy_of(state, env)`` rebuilds it
-        from its checkpoint), with videos of its first episodes; summary.json's eval/* figures,
-        ``delivered/*`` naming the checkpoint, and ``video/skipped`` where videos were asked for
-        and could not be made."""
+        """The test evaluation of the delivered policy (``policy_of(modules, env)`` rebuilds it
+        from its checkpoint's modules), with videos of its first episodes; summary.json's eval/*
+        figures, ``delivered/*`` naming the checkpoint, and ``video/skipped`` where videos were
+        asked for and could not be made."""
         session, ev = self.session, self.cfg.eval
         path = checkpoint.delivered(session.run.checkpoints)
         payload = checkpoint.load(path)
         env = worlds.episodes_env(self.cfg, "test", ev.test_episodes)
         try:
-            policy = policy_of(payload["state"], env)
+            policy = policy_of(payload["modules"], env)
             with session.evaluating():
                 done = recorded_episodes(
                     env, policy, ev.test_episodes, ev.video_episodes, session.run.videos, "final"

@@ -24,6 +24,7 @@ from . import checkpoint
 from .bookkeeping import NonFiniteError
 from .closing import closing_lines
 from .folder import RunFolder
+from .progress import RunState
 from .seeding import seed_everything
 from .tracking import Tracker
 
@@ -82,39 +83,38 @@ class Session:
         self.composed, self.cfg, self.run = composed, composed.cfg, run
         self.algorithm = algorithm
         self.experiment = composed.experiment
-        self.resume_state: dict[str, Any] | None = resume["state"] if resume else None
-        self.start_frames = resume["frames"] if resume else 0
-        self.resume_path = resume.get("path") if resume else None
+        self.resume = resume
+        """The checkpoint a resumed run continues from (checkpoint.load's payload, with its
+        "path"); None for a new run."""
         self._time_offset = resume["time_s"] if resume else 0.0
         self._t0 = time.perf_counter()
         self.signal: int | None = None
         self.stopped_by: str | None = None
         """Why the run was asked to stop early by its validation hook (None: it was not)."""
         self.on_validation: ValidationHook | None = _VALIDATION_HOOK.get()
-        saved = resume["state"] if resume else {}
-        self.goal: dict[str, float] = dict(saved.get("goal", {}))
-        """goal/*: when and how the goal was confirmed (empty until it is)."""
-        self.first_crossing: dict[str, float] = dict(saved.get("first_crossing", {}))
-        """Diagnostics: the first validation that met the goal, confirmations tried, the lab's
-        "solved" criterion."""
-        self.eval_seconds: float = saved.get("eval_seconds", 0.0)
-        self.goal_return: float | None = self.cfg.eval.goal_return
-        """The goal's mean return; an algorithm may set it from a reference it measures
-        (eval.goal_fraction)."""
+        self.state = RunState(goal_return=self.cfg.eval.goal_return)
+        """The run state (progress.RunState), the one place its counters and goal live."""
+        self.modules: dict[str, checkpoint.Stateful] = {}
+        """What every checkpoint holds besides the run state (``checkpointed``)."""
+        if resume:
+            with checkpoint.restoring(resume["path"]):
+                self.state.load_state_dict(resume["run"])
+            self.state.progress.resumes += 1
         self.tracker = Tracker(
             run,
             self.cfg.logger,
             self.experiment,
             config=_container(composed),
             total_frames=self.cfg.collector.total_frames,
-            start_frames=self.start_frames,
+            start_frames=self.state.progress.frames,
             # a resume keeps the rows up to its checkpoint's frame (none without one)
-            resume_step=self.start_frames if self.cfg.resume else None,
+            resume_step=self.state.progress.frames if self.cfg.resume else None,
         )
         torch.set_num_threads(self.cfg.threads)
         seed_everything(self.cfg.seed)
         if resume:
-            checkpoint.set_rng_state(resume["rng"])
+            with checkpoint.restoring(resume["path"]):
+                checkpoint.set_rng_state(resume["rng"])
 
     # ------------------------------------------------------------ time and stopping
     def elapsed(self) -> float:
@@ -136,10 +136,16 @@ class Session:
             raise KeyboardInterrupt
         self.signal = signum
 
-    def restoring(self):
-        """Around loading ``resume_state`` into the networks: a checkpoint that does not fit
-        them (another env, other sizes) ends with one clear line."""
-        return checkpoint.restoring(self.resume_path)
+    def checkpointed(
+        self, modules: dict[str, checkpoint.Stateful], optional: tuple[str, ...] = ()
+    ) -> None:
+        """The modules every checkpoint holds from now on, each under its name (anything with
+        state_dict and load_state_dict); on a resume each is first loaded from the checkpoint
+        (checkpoint.load_modules: ``optional`` ones may be missing from it)."""
+        self.modules = modules
+        if self.resume is not None:
+            path = self.resume["path"]
+            checkpoint.load_modules(modules, self.resume["modules"], path, optional)
 
     @contextlib.contextmanager
     def evaluating(self):
@@ -148,14 +154,14 @@ class Session:
         try:
             yield
         finally:
-            self.eval_seconds += time.perf_counter() - t0
+            self.state.eval_seconds += time.perf_counter() - t0
 
     # ------------------------------------------------------------ reporting
     @property
     def solve_at(self) -> float | None:
         """The training return whose last-100 average is the lecture lab's "solved"
         (eval.goal_on=train_last_100: its policy is then confirmed on held-out episodes)."""
-        return self.goal_return if self.cfg.eval.goal_on == "train_last_100" else None
+        return self.state.goal_return if self.cfg.eval.goal_on == "train_last_100" else None
 
     def log(self, metrics: dict[str, float], frames: int) -> None:
         """Record metrics at ``frames``."""
@@ -172,31 +178,20 @@ class Session:
                 for k, v in figures.items()
             }
         elapsed = self.elapsed()
-        clocks = {"time/elapsed_s": elapsed, "time/train_s": elapsed - self.eval_seconds}
+        clocks = {"time/elapsed_s": elapsed, "time/train_s": elapsed - self.state.eval_seconds}
         self.log({**figures, **clocks}, frames)
 
-    def save(
-        self,
-        frames: int,
-        state: dict[str, Any],
-        kind: str = "step",
-        score: dict[str, Any] | None = None,
-    ) -> None:
-        """Checkpoint the algorithm's state at ``frames`` as ``kind`` (step, best, confirmed;
-        checkpoint.py); the metrics so far are flushed first."""
+    def save(self, frames: int, kind: str = "step", score: dict[str, Any] | None = None) -> None:
+        """Checkpoint the run state and the modules at ``frames`` as ``kind`` (step, best,
+        confirmed; checkpoint.py); the metrics so far are flushed first."""
         self.tracker.flush()
-        state = {
-            **state,
-            "goal": self.goal,
-            "first_crossing": self.first_crossing,
-            "eval_seconds": self.eval_seconds,
-        }
         checkpoint.save(
             self.run.checkpoints,
             self.experiment,
             frames,
             self.elapsed(),
-            state,
+            self.state.state_dict(),
+            self.modules,
             keep=self.cfg.checkpoint.keep,
             kind=kind,
             score=score,
@@ -237,9 +232,10 @@ def train(composed: Composed, algorithm: Algorithm) -> int:
     finally:
         for s, h in handlers.items():
             signal.signal(s, h)
-    summary = {**result, **session.first_crossing, **session.goal}
+    summary = {**result, **session.state.summary()}
     summary["time/total_s"] = session.elapsed()
-    summary["time/train_s"] = summary["time/total_s"] - session.eval_seconds  # less evaluations
+    # less evaluations
+    summary["time/train_s"] = summary["time/total_s"] - session.state.eval_seconds
     if session.signal is not None:
         summary["run/interrupted_by"] = signal.Signals(session.signal).name
     if session.stopped_by is not None:

@@ -4,8 +4,9 @@ that trained it) holding only its delivered checkpoint. `rlpipe eval|record|play
 NAME` accept the name where a run folder is expected.
 
 A name is resolved to a copy under ``runs/pretrained/NAME`` (made on first use, remade when the
-shipped one changes), so that what those commands write (videos, exports, reports) never lands
-inside the installed package. A path that exists always wins over a name.
+shipped one's summary or checkpoint changes, e.g. converted to a new checkpoint format), so that
+what those commands write (videos, exports, reports) never lands inside the installed package.
+A path that exists always wins over a name.
 """
 
 from __future__ import annotations
@@ -41,8 +42,7 @@ def resolve(given: str, copies: Path = COPIES) -> str:
     if Path(given).exists() or given not in names():
         return given
     source, target = _root() / given, copies / given
-    stamp = (source / "summary.json").read_bytes()
-    if (target / "summary.json").is_file() and (target / "summary.json").read_bytes() == stamp:
+    if _same(source, target):
         return str(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_name(f".{given}.copying")
@@ -53,3 +53,13 @@ def resolve(given: str, copies: Path = COPIES) -> str:
     tmp.rename(target)
     print(f"{given}: the policy shipped with rlpipe, copied to {target}")
     return str(target)
+
+
+def _same(source: Path, target: Path) -> bool:
+    """Whether ``target`` holds ``source``'s summary.json and checkpoints as they are."""
+    files = [Path("summary.json")]
+    files += [p.relative_to(source) for p in (source / "checkpoints").iterdir()]
+    return all(
+        (target / f).is_file() and (target / f).read_bytes() == (source / f).read_bytes()
+        for f in files
+    )

@@ -4,8 +4,8 @@ from its own stream (seeding.py): training worlds, validation, confirmation and 
 
 Every factory takes a ``numpy.random.SeedSequence`` (or an int, or None) and gives member ``i``
 of the batch its own stream spawned from it (the MuJoCo and finite worlds do so themselves;
-Gymnasium envs get one integer seed per copy). ``generator_states`` and
-``set_generator_states`` save and restore the worlds' generators, so that a resumed run
+Gymnasium envs get one integer seed per copy). ``Generators`` saves and restores the worlds'
+generators (a module every checkpoint of an in-process loop holds), so that a resumed run
 continues the training episode stream instead of replaying it.
 """
 
@@ -201,13 +201,6 @@ def training_env(cfg, worker: int = 0, resumes: int = 0) -> TransformedEnv:
     return with_episode_returns(make_env(cfg.env, seed=stream(cfg.seed, "train", *key)))
 
 
-def restore_generators(env: EnvBase, saved: dict[str, Any] | None) -> None:
-    """On resume: the training worlds continue the episode stream of the checkpoint ``saved``
-    (where the learner's own env collected; workers in other processes start new streams)."""
-    if saved and saved.get("env_generators") is not None:
-        set_generator_states(env, saved["env_generators"])
-
-
 def episodes_env(cfg, purpose: str, episodes: int, index: int | None = None) -> EnvBase:
     """An env for ``episodes`` greedy episodes of ``purpose`` ("validation", "confirm" or
     "test"): as many copies as eval.num_envs allows, each copy on its own stream."""
@@ -238,6 +231,21 @@ def generator_states(env: EnvBase) -> list[dict[str, Any]]:
     if isinstance(base, GymWrapper):
         return [g.bit_generator.state for g in _gymnasium_generators(base)]
     return base.generator_states()
+
+
+class Generators:
+    """The generators of ``env``'s worlds as a module a checkpoint holds: a resumed run's
+    training worlds continue the episode stream where the checkpoint left it (the learner's own
+    env; workers in other processes start new streams)."""
+
+    def __init__(self, env: EnvBase):
+        self.env = env
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"states": generator_states(self.env)}
+
+    def load_state_dict(self, saved: dict[str, Any]) -> None:
+        set_generator_states(self.env, saved["states"])
 
 
 def set_generator_states(env: EnvBase, states: list[dict[str, Any]]) -> None:

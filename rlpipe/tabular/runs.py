@@ -65,7 +65,8 @@ def train_dp(session) -> dict:
     for sweep, delta in enumerate(result.deltas, start=1):
         session.log({"train/delta": delta}, sweep)
     table = _dp_policy_table(cfg, mdp, result)
-    session.save(0, {"tables": tables(result), "policy_table": np.asarray(table).tolist()})
+    session.checkpointed({"solution": Solution(result, table)})
+    session.save(0)
     # No learning, nothing to select: the solution's policy plays the test episodes.
     ev = cfg.eval
     env = worlds.episodes_env(cfg, "test", ev.test_episodes)
@@ -125,16 +126,9 @@ def train_learner(session) -> dict:
     learner = learners.make_learner(
         cfg.algo, mdp.n_states, mdp.n_actions, stream(cfg.seed, "explore"), reference.policy_table
     )
-    if session.resume_state is not None:
-        with session.restoring():
-            learner.load_state_dict(session.resume_state["learner"])
-            worlds.restore_generators(env, session.resume_state)
-
-    def state(at: int) -> dict:
-        return {"learner": learner.state_dict(), "env_generators": worlds.generator_states(env)}
-
-    protocol = Protocol(session, state)
-    frames = start = session.start_frames
+    session.checkpointed({"learner": learner, "env_generators": worlds.Generators(env)})
+    protocol = Protocol(session)
+    frames = start = session.state.progress.frames
     next_eval = _next(frames, cfg.eval.every_frames)
     next_save = _next(frames, cfg.checkpoint.every_frames)
     steps = learner.learn(
@@ -142,6 +136,7 @@ def train_learner(session) -> dict:
     )
     validated = None
     for frames, metrics in steps:
+        session.state.progress.frames = frames
         session.log(metrics, frames)
         if frames >= next_eval:
             next_eval = _next(frames, cfg.eval.every_frames)
@@ -154,11 +149,11 @@ def train_learner(session) -> dict:
             break
         if frames >= next_save:
             next_save = _next(frames, cfg.checkpoint.every_frames)
-            session.save(frames, state(frames))
-    session.save(frames, state(frames))
+            session.save(frames)
     distance = learners.distance(learner.result(), reference, "eval")
     if validated != frames and not session.stop_requested():
         protocol.validate(_greedy(cfg, learner, reference), frames, distance)
+    session.save(frames)  # the last written at these frames (bookkeeping.Bookkeeping.finish)
     final = protocol.final(frames, lambda saved, _: learner_policy(cfg, saved, None))
     result = learner.result()
     print(
@@ -186,12 +181,25 @@ def tables(result: dp.TabularResult) -> dict:
     }
 
 
-def dp_policy(cfg, state, env):
-    return TablePolicy(state["policy_table"])
+class Solution:
+    """A solver's tables and its policy's table, as the module a DP run's checkpoint holds."""
+
+    def __init__(self, result: dp.TabularResult, table):
+        self.saved = {"tables": tables(result), "policy_table": np.asarray(table).tolist()}
+
+    def state_dict(self) -> dict:
+        return self.saved
+
+    def load_state_dict(self, saved: dict) -> None:
+        self.saved = saved
 
 
-def learner_policy(cfg, state, env):
-    saved = state["learner"]
+def dp_policy(cfg, modules, env):
+    return TablePolicy(modules["solution"]["policy_table"])
+
+
+def learner_policy(cfg, modules, env):
+    saved = modules["learner"]
     learner = learners.make_learner(
         cfg.algo, *np.shape(saved["Q"]), seed=cfg.seed, policy_table=saved.get("policy_table")
     )
