@@ -6,13 +6,12 @@ from __future__ import annotations
 import datetime as dt
 from typing import Any
 
-from rlpipe.algos.registry import ALGOS
 from rlpipe.run import worlds
 from rlpipe.run.evaluate import recorded_episodes
 from rlpipe.run.fileio import write_json
 from rlpipe.run.folder import RunFolder
 
-from .policies import run_checkpoint
+from .policies import checkpoint_policy, run_checkpoint
 
 
 def evaluate_run(
@@ -28,7 +27,7 @@ def evaluate_run(
     episodes = episodes or cfg.eval.test_episodes
     env = worlds.episodes_env(cfg, "test", episodes)
     try:
-        policy = ALGOS[cfg.algo.name].policy(cfg, payload["modules"], env)
+        policy = checkpoint_policy(cfg, payload, env)
         stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
         done = recorded_episodes(env, policy, episodes, video or 0, run.videos, f"eval-{stamp}")
     finally:

@@ -31,7 +31,6 @@ from torchrl.envs import EnvBase, ExplorationType, set_exploration_type
 from torchrl.modules import ProbabilisticActor, TanhNormal
 
 from rlpipe import __version__
-from rlpipe.algos.registry import ALGOS
 from rlpipe.config import RlpipeError
 from rlpipe.envs import LanderEnv
 from rlpipe.run import worlds
@@ -39,7 +38,7 @@ from rlpipe.run.fileio import write_json
 from rlpipe.run.seeding import stream
 from rlpipe.tabular.runs import TablePolicy
 
-from .policies import run_checkpoint
+from .policies import checkpoint_policy, run_checkpoint
 
 FORMATS = {"torchscript": ".pt", "onnx": ".onnx"}
 CONTINUOUS_LANDER_ACTIONS = ("main_throttle", "lateral_throttle")
@@ -136,9 +135,7 @@ def export_run(
         raise RlpipeError(f"out={str(target)!r} is a folder; allowed: a file name")
     env = worlds.make_env(cfg.env, num_envs=2, seed=stream(cfg.seed, "test"))
     try:
-        module = greedy_module(
-            cfg, ALGOS[cfg.algo.name].policy(cfg, payload["modules"], env), run_dir
-        )
+        module = greedy_module(cfg, checkpoint_policy(cfg, payload, env), run_dir)
         example = env.reset()["observation"]
         meta = describe(cfg, env, example, payload, run_dir, checkpoint_choice)
     finally:

@@ -23,8 +23,9 @@ Policy = Callable[[TensorDictBase], TensorDictBase]
 
 
 def run_checkpoint(run_dir: str, choice: str = "delivered") -> tuple[Any, dict[str, Any]]:
-    """(config, checkpoint payload) of the checkpoint ``choice`` names (checkpoint.chosen:
-    delivered by default, latest, best, confirmed, or a frame count) of a run folder."""
+    """(config, checkpoint payload, with its "path") of the checkpoint ``choice`` names
+    (checkpoint.chosen: delivered by default, latest, best, confirmed, or a frame count) of a
+    run folder."""
     composed = compose_resume(run_dir, [])
     path = checkpoint.chosen(RunFolder(run_dir).checkpoints, choice)
     if path is None:
@@ -33,7 +34,14 @@ def run_checkpoint(run_dir: str, choice: str = "delivered") -> tuple[Any, dict[s
             f"run folder {run_dir!r} has {what}; allowed: a run that saved one "
             f"(checkpoint={', '.join(checkpoint.CHOICES)} or a frame count it saved)"
         )
-    return composed.cfg, checkpoint.load(path, composed.experiment)
+    return composed.cfg, {**checkpoint.load(path, composed.experiment), "path": path}
+
+
+def checkpoint_policy(cfg, payload: dict[str, Any], env) -> Policy:
+    """The policy of a checkpoint (``run_checkpoint``'s payload) on ``env``; modules that do
+    not fit it end with one line naming the checkpoint."""
+    with checkpoint.restoring(payload["path"]):
+        return ALGOS[cfg.algo.name].policy(cfg, payload["modules"], env)
 
 
 def run_policy(
@@ -45,7 +53,7 @@ def run_policy(
     cfg, payload = run_checkpoint(run_dir, choice)
     seed = stream(cfg.seed, "test") if seed is None else seed
     env = worlds.make_env(cfg.env, num_envs=num_envs, seed=seed)
-    return cfg, env, ALGOS[cfg.algo.name].policy(cfg, payload["modules"], env)
+    return cfg, env, checkpoint_policy(cfg, payload, env)
 
 
 @torch.no_grad()

@@ -20,12 +20,11 @@ import torch
 from PIL import Image, ImageDraw, ImageFont
 from tensordict import TensorDictBase
 
-from rlpipe.algos.registry import ALGOS
 from rlpipe.config import RlpipeError
 from rlpipe.envs import LanderEnv
 from rlpipe.run import video, worlds
 
-from .policies import run_checkpoint
+from .policies import checkpoint_policy, run_checkpoint
 
 HOLD_SECONDS = 1.0
 """How long an episode's last frame stays, with its outcome, before the next episode."""
@@ -40,7 +39,7 @@ def _policy_env(run_dir: str, episodes: int, checkpoint: str, command: str):
             f"{cfg.env.name!r}, which MuJoCo does not draw"
         )
     env = worlds.episodes_env(cfg, "test", episodes)
-    return cfg, payload, env, ALGOS[cfg.algo.name].policy(cfg, payload["modules"], env)
+    return cfg, payload, env, checkpoint_policy(cfg, payload, env)
 
 
 def label(frame: np.ndarray, lines: list[str]) -> np.ndarray:

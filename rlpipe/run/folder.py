@@ -117,7 +117,19 @@ class RunFolder:
         return data
 
     def meta(self) -> dict[str, Any]:
-        return read_json_object(self.meta_path)
+        """run.json, checked: its experiment a name, its overrides a list of key=value."""
+        meta = read_json_object(self.meta_path)
+        overrides = meta.get("overrides")
+        if not isinstance(meta.get("experiment"), str):
+            wrong = f"its experiment is {meta.get('experiment')!r}, not a name"
+        elif not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
+            wrong = f"its overrides are {overrides!r}, not a list of key=value"
+        else:
+            return meta
+        raise RlpipeError(
+            f"run folder {str(self.path)!r}: run.json is corrupt ({wrong}); allowed: the "
+            "run.json `rlpipe train` writes"
+        )
 
     def update_meta(self, **fields: Any) -> None:
         write_json(self.meta_path, {**self.meta(), **fields})
@@ -126,9 +138,17 @@ class RunFolder:
         write_json(self.summary_path, summary)
 
     def read_summary(self) -> dict[str, Any]:
+        """summary.json ({} before the run has finished), checked: its figures are numbers."""
         if not self.summary_path.exists():
             return {}
-        return read_json_object(self.summary_path)
+        summary = read_json_object(self.summary_path)
+        for key, value in summary.items():
+            if key.split("/")[0] in FIGURES and not isinstance(value, (int, float)):
+                raise RlpipeError(
+                    f"run folder {str(self.path)!r}: summary.json is corrupt ({key} is "
+                    f"{value!r}, not a number); allowed: the summary.json `rlpipe train` writes"
+                )
+        return summary
 
     @contextlib.contextmanager
     def discard_on_error(self, unless_started: bool = False) -> Iterator[None]:
@@ -144,6 +164,10 @@ class RunFolder:
             if not (unless_started and started):
                 shutil.rmtree(self.path, ignore_errors=True)
             raise
+
+
+FIGURES = ("eval", "final", "train", "time", "goal", "confirm", "first_crossing", "solved")
+"""summary.json's sections whose values are all numbers."""
 
 
 def read_json_object(path: Path) -> dict[str, Any]:

@@ -44,6 +44,8 @@ def read_metrics_rows(path) -> tuple[list[str], list[dict[str, Any]]]:
     for line, row in enumerate(rows, start=2):
         if None in row:
             raise corrupt_metrics(path, f"line {line} has more fields than the header")
+        if None in row.values():  # rlpipe writes every field, empty where a row has no value
+            raise corrupt_metrics(path, f"line {line} has fewer fields than the header")
         try:
             if not math.isfinite(float(row["step"])):
                 raise ValueError

@@ -106,6 +106,7 @@ def resume_search(tune_dir: str, overrides: list[str], train: Train) -> int:
     options, _ = group_options(overrides, TuneConfig, "tune", base=meta["options"])
     if options.backend == "ray":
         require_ray("tune.backend")
+    check_study(root, meta)
     with _lock(root):  # held before anything is written
         write_json(root / "tune.json", {**meta, "options": dataclasses.asdict(options)})
         return _search(root, train, recover=True, locked=True)
@@ -165,9 +166,7 @@ def load_study(root: Path, meta: dict, worker: int = 0) -> optuna.Study:
     """The search's Optuna study, with a TPE sampler seeded for this worker and the number of
     trials already run (so that no two workers, nor a resume, draw the same random trials)."""
     options = meta["options"]
-    url = options["storage"] or f"sqlite:///{root / 'study.db'}"
-    timeout = {"connect_args": {"timeout": 60}} if url.startswith("sqlite") else None
-    storage = optuna.storages.RDBStorage(url, engine_kwargs=timeout)
+    storage = _storage(root, options)
     previous = (
         optuna.load_study(study_name=meta["study"], storage=storage)
         if _has(storage, meta["study"])
@@ -191,6 +190,41 @@ def load_study(root: Path, meta: dict, worker: int = 0) -> optuna.Study:
         pruner=pruners[options["pruner"]](),
         load_if_exists=True,
     )
+
+
+def _storage(root: Path, options: dict) -> optuna.storages.RDBStorage:
+    url = options["storage"] or f"sqlite:///{root / 'study.db'}"
+    timeout = {"connect_args": {"timeout": 60}} if url.startswith("sqlite") else None
+    return optuna.storages.RDBStorage(url, engine_kwargs=timeout)
+
+
+SQLITE_HEADER = b"SQLite format 3\x00"
+
+
+def check_study(root: Path, meta: dict) -> None:
+    """A stopped search's study, before a resume touches it: an SQLite file (or the storage
+    tune.storage names) that holds the search's study; one line naming it if not."""
+    options = meta["options"]
+    where = options["storage"] or str(root / "study.db")
+    db = root / "study.db"
+    if options["storage"] is None and (
+        not db.is_file() or db.read_bytes()[: len(SQLITE_HEADER)] != SQLITE_HEADER
+    ):
+        problem = "not an SQLite database"
+    else:
+        import sqlalchemy
+
+        try:
+            found = _has(_storage(root, options), meta["study"])
+        except sqlalchemy.exc.SQLAlchemyError as err:
+            problem = str(getattr(err, "orig", err)).splitlines()[0]
+        else:
+            problem = None if found else f"no study {meta['study']!r}"
+    if problem is not None:
+        raise RlpipeError(
+            f"tune folder {str(root)!r}: the study {where!r} is unreadable ({problem}); "
+            "allowed: the study.db `rlpipe tune` writes (or a new search)"
+        )
 
 
 def _has(storage, name: str) -> bool:
