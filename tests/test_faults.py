@@ -339,6 +339,33 @@ def test_a_kill_before_any_step_checkpoint_resumes_from_the_best_one(tmp_path):
     assert resumed["train/frames"] == uninterrupted["train/frames"] == 3072
 
 
+def test_a_kill_before_the_first_checkpoint_starts_over(tmp_path):
+    """Killed while its first checkpoint is being written (held after its first bytes,
+    checkpoint.HOLD_WRITE), so that no checkpoint exists but metrics.csv has rows: resume
+    removes the partial file, starts over from frame 0 with metrics.csv emptied, and ends with
+    the rows and frames of an uninterrupted run."""
+    folder, reference = tmp_path / "run", tmp_path / "reference"
+    args = [*DQN, "logger.wandb.mode=disabled", "collector.total_frames=2048"]
+    proc = start(
+        "train", *args, f"run_dir={folder}", cwd=tmp_path, env={checkpoint.HOLD_WRITE: "1"}
+    )
+    ckpts = folder / "checkpoints"
+    wait_until(lambda: (ckpts / checkpoint.HELD_MARK).exists(), proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    assert checkpoint.newest(ckpts) is None and list(ckpts.glob(".step_*.tmp"))
+    assert steps(folder / "metrics.csv") == [256, 512, 768, 1024]  # flushed before the write
+    assert cli("train", f"resume={folder}") == 0
+    assert cli("train", *args, f"run_dir={reference}") == 0
+    assert not list(ckpts.glob(".step_*.tmp"))
+    after, expected = rows(folder / "metrics.csv"), rows(reference / "metrics.csv")
+    assert [without_time(r) for r in after] == [without_time(r) for r in expected]
+    resumed = json.loads((folder / "summary.json").read_text())
+    assert resumed["train/frames"] == 2048
+    final = checkpoint.load(checkpoint.latest(ckpts))["run"]["progress"]
+    assert final["resumes"] == 0  # nothing to resume from: a new start
+
+
 @pytest.mark.parametrize(
     ("sig", "experiment"),
     [
