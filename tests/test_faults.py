@@ -311,6 +311,17 @@ def test_kill_during_a_checkpoint_write_keeps_the_previous_one(tmp_path):
     assert json.loads((folder / "summary.json").read_text())["train/frames"] >= total
 
 
+def killed_in_a_write(args: list[str], folder: Path, cwd: Path, hold: str) -> Path:
+    """``rlpipe train`` into ``folder``, killed with SIGKILL inside the checkpoint write that
+    ``RLPIPE_HOLD_CHECKPOINT_WRITE=hold`` holds; the run's checkpoints folder."""
+    proc = start("train", *args, f"run_dir={folder}", cwd=cwd, env={checkpoint.HOLD_WRITE: hold})
+    ckpts = folder / "checkpoints"
+    wait_until(lambda: (ckpts / checkpoint.HELD_MARK).exists(), proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    return ckpts
+
+
 def test_a_kill_before_any_step_checkpoint_resumes_from_the_best_one(tmp_path):
     """Killed after its first best checkpoints (validations), during its first step checkpoint
     write: resume continues from the newest checkpoint of any kind, and metrics.csv goes on
@@ -318,13 +329,7 @@ def test_a_kill_before_any_step_checkpoint_resumes_from_the_best_one(tmp_path):
     folder, reference = tmp_path / "run", tmp_path / "reference"
     args = [*DQN, "eval.every_frames=512", "checkpoint.every_frames=2048"]
     args += ["logger.wandb.mode=disabled", "collector.total_frames=3072"]
-    proc = start(
-        "train", *args, f"run_dir={folder}", cwd=tmp_path, env={checkpoint.HOLD_WRITE: "1:/step_"}
-    )
-    ckpts = folder / "checkpoints"
-    wait_until(lambda: (ckpts / checkpoint.HELD_MARK).exists(), proc)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=30)
+    ckpts = killed_in_a_write(args, folder, tmp_path, "1:/step_")
     assert checkpoint.latest(ckpts) is None  # no step checkpoint: only best ones
     newest = checkpoint.newest(ckpts)
     assert newest.name.startswith("best_")
@@ -346,13 +351,7 @@ def test_a_kill_before_the_first_checkpoint_starts_over(tmp_path):
     the rows and frames of an uninterrupted run."""
     folder, reference = tmp_path / "run", tmp_path / "reference"
     args = [*DQN, "logger.wandb.mode=disabled", "collector.total_frames=2048"]
-    proc = start(
-        "train", *args, f"run_dir={folder}", cwd=tmp_path, env={checkpoint.HOLD_WRITE: "1"}
-    )
-    ckpts = folder / "checkpoints"
-    wait_until(lambda: (ckpts / checkpoint.HELD_MARK).exists(), proc)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=30)
+    ckpts = killed_in_a_write(args, folder, tmp_path, "1")
     assert checkpoint.newest(ckpts) is None and list(ckpts.glob(".step_*.tmp"))
     assert steps(folder / "metrics.csv") == [256, 512, 768, 1024]  # flushed before the write
     assert cli("train", f"resume={folder}") == 0
