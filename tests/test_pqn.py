@@ -163,3 +163,49 @@ def test_the_epochs_take_every_full_mini_batch_and_lower_the_loss(lander):
     steps = pqn.epochs(flat, algo.algo, loss, step, window)
     assert steps == 3 * (WORLDS * STEPS // 8) == 6
     assert loss(flat).item() < before
+
+
+def test_the_policy_average_follows_every_step_and_is_the_greedy_policy(lander):
+    cfg, env = lander
+    algo = compose_run(
+        ["experiment=lander_pqn", "algo.policy_average=0.5", "algo.minibatch_size=8"]
+    ).cfg.algo
+    actor = nets.q_actor(algo, env)
+    flat = pqn.q_lambda_targets(losses.q_lambda_estimator(algo, actor), _rollout())
+    loss = losses.QLambdaLoss(actor)
+    step = UpdateStep(actor.parameters(), losses.optimizer(algo, loss), algo)
+    average = pqn.averaged(algo, actor)
+    expected = [p.detach().clone() for p in actor.parameters()]  # the hand-kept average
+    first = True
+
+    def after_step():
+        nonlocal first
+        average.update_parameters(actor)
+        for kept, p in zip(expected, actor.parameters()):  # the first copies, then 0.5 / 0.5
+            kept.copy_(p.detach() if first else 0.5 * kept + 0.5 * p.detach())
+        first = False
+
+    steps = pqn.epochs(flat, algo, loss, step, Window(), after_step)
+    assert steps == algo.epochs * (WORLDS * STEPS // 8) and int(average.n_averaged) == steps
+    averaged = list(average.module.parameters())
+    assert all(torch.allclose(a, e) for a, e in zip(averaged, expected))
+    assert not all(torch.equal(a, p) for a, p in zip(averaged, actor.parameters()))
+    assert pqn.averaged(compose_run(["experiment=lander_pqn"]).cfg.algo, actor) is None
+
+
+def test_a_run_with_the_policy_average_validates_and_delivers_the_averaged_network(tmp_path):
+    from conftest import cli
+    from rlpipe.run import checkpoint
+
+    folder = tmp_path / "run"
+    tiny = ["env.num_envs=4", "collector.frames_per_batch=64", "collector.total_frames=128"]
+    tiny += ["algo.minibatch_size=16", "eval.every_frames=64", "eval.episodes=2"]
+    tiny += ["eval.test_episodes=2", "eval.num_envs=2", "eval.video_episodes=0"]
+    tiny += ["logger.wandb.mode=disabled", "logger.progress=never", f"run_dir={folder}"]
+    assert cli("train", "experiment=lander_pqn", "algo.policy_average=0.9", *tiny) == 0
+    saved = checkpoint.load(checkpoint.newest(folder / "checkpoints"))["modules"]
+    average = {k.removeprefix("module."): v for k, v in saved["average"].items()}
+    for name, value in saved["actor"].items():  # the greedy policy is the average ...
+        assert torch.equal(value, average[name])
+    online = saved["online"]  # ... not the network the worlds collect with
+    assert not all(torch.equal(v, online[k]) for k, v in saved["actor"].items())
