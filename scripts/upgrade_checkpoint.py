@@ -5,9 +5,8 @@ generators are the same tensors and states. It converted policies/lander_dqn's c
 
     .venv/bin/python scripts/upgrade_checkpoint.py RUN_DIR/checkpoints/FILE.pt [...]
 
-What format 2 did not hold comes from the run folder's config: the exploration module's
-start and end (its epsilon is the checkpoint's), and, where a checkpoint predates saved
-learning-rate schedules, the schedule stepped once per batch its frames count (as format 2
+What format 2 did not hold comes from the run folder's config: where a checkpoint predates
+saved learning-rate schedules, the schedule stepped once per batch its frames count (as format 2
 resumed it). A step or confirmed checkpoint does not know the best validation score (format 2
 read it from the best file): the converted one starts without, as a format-2 resume of a
 folder without a best file did.
@@ -21,9 +20,8 @@ from pathlib import Path
 import torch
 
 from rlpipe.config import RlpipeError
-from rlpipe.parts import exploration
 from rlpipe.parts.update import linear_lr, step_schedule
-from rlpipe.run import checkpoint, worlds
+from rlpipe.run import checkpoint
 from rlpipe.run.fileio import atomic_open
 from rlpipe.run.progress import RunState
 from rlpipe.run.session import compose_resume
@@ -54,10 +52,6 @@ def run_state(old: dict, payload: dict) -> dict:
 
 def modules(old: dict, cfg, frames: int) -> dict:
     """Format 2's DQN entries under format 3's module names."""
-    env = worlds.make_env(cfg.env)
-    explore = exploration.egreedy(cfg.algo, env)
-    env.close()
-    explore.eps.fill_(old["epsilon"])
     if "schedule" in old:
         schedule = old["schedule"]
     else:
@@ -71,7 +65,7 @@ def modules(old: dict, cfg, frames: int) -> dict:
         "loss": old["loss"],
         "optimizer": old["optimizer"],
         "schedule": schedule,
-        "exploration": explore.state_dict(),
+        "exploration": {"eps": float(old["epsilon"])},  # parts.exploration.Epsilon
     }
     if "replay" in old:
         found["replay"] = old["replay"]

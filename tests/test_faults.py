@@ -193,7 +193,7 @@ def _assert_restores_everything(folder: Path, path: Path) -> None:
         "loss": loss,
         "optimizer": optim,
         "schedule": linear_lr(optim, cfg.algo.lr, cfg.algo.lr_end, cfg),
-        "exploration": exploration.egreedy(cfg.algo, env),
+        "exploration": exploration.Epsilon(exploration.egreedy(cfg.algo, env)),
         "replay": replay.replay_buffer(cfg.algo, cfg.collector.total_frames),
         "env_generators": worlds.Generators(env),
     }

@@ -77,7 +77,7 @@ def train(session) -> dict:
         "loss": loss,
         "optimizer": optim,
         "schedule": schedule,
-        "exploration": explore,
+        "exploration": exploration.Epsilon(explore),
     }
     if cfg.checkpoint.replay_buffer:
         modules["replay"] = replay_buffer

@@ -14,3 +14,17 @@ def egreedy(algo, env: EnvBase) -> EGreedyModule:
         eps_end=algo.epsilon_end,
         annealing_num_steps=algo.epsilon_anneal_frames,
     )
+
+
+class Epsilon:
+    """What a checkpoint keeps of an EGreedyModule: its current rate only (its start, end and
+    annealing come from the config, so a resume may change them)."""
+
+    def __init__(self, explore: EGreedyModule):
+        self.explore = explore
+
+    def state_dict(self) -> dict[str, float]:
+        return {"eps": float(self.explore.eps)}
+
+    def load_state_dict(self, saved: dict[str, float]) -> None:
+        self.explore.eps.fill_(float(saved["eps"]))
