@@ -81,6 +81,7 @@ def main() -> None:
     parser.add_argument("--variant", action="append", default=[], metavar="NAME:KEY=VALUE")
     parser.add_argument("--section", default=None, help="default: study_EXPERIMENT")
     parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
+    parser.add_argument("--note", default="", help="a sentence the section adds (how it ran)")
     add_fresh_option(parser, "study_EXPERIMENT")
     args = parser.parse_args()
     if args.first_seed < 10:
@@ -115,17 +116,26 @@ def main() -> None:
     command = f".venv/bin/python -m bench.study {args.experiment} --seeds {args.seeds}"
     command += f" --first-seed {args.first_seed} --jobs {args.jobs}"
     command += "".join(f" --variant {item}" for item in args.variant)
+    command += f" --note {args.note!r}" if args.note else ""
+    loads = [load for group in groups for run in group["runs"] for load in _loads(run)]
     body = markdown_table(header, rows) + (
         f"\n\n`{args.experiment}` on tuning seeds {seeds[0]} to {seeds[-1]} (never the "
         "benchmarks' 0 to 9), each run with its videos off; test: the delivered policy on the "
         "preset's test episodes (summary.json), IQM across seeds with rliable's stratified "
-        f"bootstrap 95% interval. {args.jobs} run(s) at a time: seconds are the run's own clock "
-        "(`time/total_s`), comparable only between runs of one study.\n"
+        f"bootstrap 95% interval. {args.jobs} run(s) at a time, load average {min(loads):.1f} "
+        f"to {max(loads):.1f} around the runs: seconds are the run's own clock "
+        "(`time/total_s`), comparable only between runs of one study. "
+        f"{args.note}".rstrip()
+        + "\n"
     )
     print(body)
     if not args.no_write:
         records.write(section, command, groups)
         write_section(section, body, command=command)
+
+
+def _loads(run: dict) -> list[float]:
+    return [run[k] for k in ("load/before", "load/after") if k in run]
 
 
 def _run(experiment: str, seed: int, extra: tuple[str, ...]) -> dict:

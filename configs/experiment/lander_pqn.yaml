@@ -2,9 +2,11 @@
 # PQN (parallel Q-learning) on the MuJoCo lander (land): 128 worlds, no replay buffer, no target
 # network. The goal (greedy mean >= 250 and >= 97% landed) is confirmed on 1000 fresh episodes
 # before the run stops; the delivered policy is then tested on 1000 more. Tuned on seeds 100
-# to 103 only (bench/results.md, pqn_tuning): lambda 0.9 and many mini-batches of 256 per
-# rollout (8 epochs: 128 per rollout; 4 epochs landed 85-93% on seeds 0-2, 4 and 102) were
-# what made the landings precise.
+# to 104 only (bench/results.md, pqn_tuning and study_lander_pqn): lambda 0.9 and many
+# mini-batches of 256 per rollout (8 epochs: 128 per rollout; 4 epochs landed 85-93% on seeds
+# 0-2, 4 and 102) were what made the landings precise; gamma 0.995 against 0.99 confirmed the
+# goal on 4 of seeds 100-104 against 3 (test landed >= 97% on 4 against 2), at a median 504k
+# frames against 803k. The policy average and per-world epsilon did no better.
 defaults:
   - override /env: lander
   - override /algo: pqn
@@ -13,7 +15,7 @@ env:
 algo:
   hidden: [128, 128]
   layer_norm: true
-  gamma: 0.99
+  gamma: 0.995
   q_lambda: 0.9
   optimizer: radam
   lr: 1.0e-3
