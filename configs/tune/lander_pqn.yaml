@@ -5,8 +5,8 @@
 # the benchmark's (bench.dqn_goals).
 algo.lr: {low: 3.0e-4, high: 3.0e-3, log: true}
 algo.q_lambda: {low: 0.3, high: 0.95}
-algo.gamma: {low: 0.98, high: 0.995}
-algo.epochs: {low: 1, high: 6}
+algo.gamma: {low: 0.98, high: 0.999}
+algo.epochs: {low: 2, high: 10}
 algo.minibatch_size: {choices: [256, 512, 1024]}
 env.num_envs: {choices: [64, 128, 256]}
 algo.epsilon_anneal_frames: {low: 100000, high: 400000, step: 50000}
