@@ -112,14 +112,9 @@ def run_episodes(
     n = env.batch_size[0] if env.batch_size else 1
     guarded = _Guarded(render) if render else None
     played = _back_to_back(env, policy, n, episodes, record if guarded else 0, guarded)
-    frames = guarded.resolve(played.frames) if guarded else []
-    return EpisodeStats(
-        played.returns,
-        played.lengths,
-        played.successes,
-        [] if guarded and guarded.error else frames,
-        guarded.error if guarded else None,
-    )
+    if guarded is not None:
+        played.frames, played.render_error = guarded.resolve(played.frames), guarded.error
+    return played
 
 
 class _Deferred:
@@ -160,7 +155,7 @@ class _Guarded:
         return frame
 
     def resolve(self, episodes: list[list]) -> list[list[np.ndarray]]:
-        """The episodes' frames with every Future waited for; [] once one failed."""
+        """The episodes' frames with every Future waited for; [] once any drawing failed."""
         out = []
         for frames in episodes:
             try:
@@ -229,5 +224,4 @@ def _back_to_back(env, policy, n, episodes, record, render) -> EpisodeStats:
         if bool((count >= quota).all()):
             break
         td = td_next
-    frames = [] if render is not None and render.error else [videos[k] for k in sorted(videos)]
-    return EpisodeStats(returns, lengths, successes, frames)
+    return EpisodeStats(returns, lengths, successes, [videos[k] for k in sorted(videos)])

@@ -11,6 +11,7 @@ A path that exists always wins over a name.
 
 from __future__ import annotations
 
+import filecmp
 import shutil
 from importlib import resources
 from pathlib import Path
@@ -60,6 +61,5 @@ def _same(source: Path, target: Path) -> bool:
     files = [Path("summary.json")]
     files += [p.relative_to(source) for p in (source / "checkpoints").iterdir()]
     return all(
-        (target / f).is_file() and (target / f).read_bytes() == (source / f).read_bytes()
-        for f in files
+        (target / f).is_file() and filecmp.cmp(source / f, target / f, shallow=False) for f in files
     )
