@@ -16,7 +16,7 @@ import json
 import math
 import os
 import subprocess
-import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +25,8 @@ import pytest
 
 os.environ.setdefault("WANDB_SILENT", "true")
 os.environ.setdefault("MUJOCO_GL", "osmesa")
+import launch  # noqa: E402 - after MUJOCO_GL: it imports rlpipe
+
 REPO = Path(__file__).resolve().parents[1]
 DURATIONS = Path(__file__).with_name("durations.json")
 UNMEASURED_S = 1.0
@@ -107,13 +109,28 @@ def in_tmp(tmp_path, monkeypatch):
     return tmp_path
 
 
-def rlpipe(*args: str, cwd: Path, timeout: float = 600, env: dict | None = None):
-    """Run the real `rlpipe` console script in a subprocess."""
-    exe = Path(sys.executable).with_name("rlpipe")
+def rlpipe(
+    *args: str, cwd: Path, timeout: float = 600, env: dict | None = None, fresh: bool = False
+) -> subprocess.CompletedProcess:
+    """`rlpipe ARGS` in a process of its own, with ``env`` over this one's environment: a child
+    of the server that has imported rlpipe (tests/launch.py), or with ``fresh`` (or an
+    environment rlpipe's imports read) the console script in a new Python."""
     full_env = {**os.environ, **(env or {})}
-    return subprocess.run(
-        [str(exe), *args], cwd=cwd, capture_output=True, text=True, timeout=timeout, env=full_env
-    )
+    if fresh or launch.fresh_needed(env):
+        return subprocess.run(
+            [launch.EXE, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout,
+            env=full_env,
+        )  # fmt: skip
+    with tempfile.TemporaryDirectory() as outputs:
+        out, err = Path(outputs, "stdout"), Path(outputs, "stderr")
+        process = launch.start(list(args), cwd, full_env, out, err)
+        try:
+            code = process.wait(timeout)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+            raise
+        return subprocess.CompletedProcess(process.args, code, out.read_text(), err.read_text())
 
 
 @pytest.fixture

@@ -1,4 +1,4 @@
-"""Faults a run survives, each dealt to the real `rlpipe` command in a subprocess: kill -9 and
+"""Faults a run survives, each dealt to a real `rlpipe` process (tests/launch.py): kill -9 and
 resume, a kill during a checkpoint write, SIGINT/SIGTERM, NaN losses, a full disk, an unreachable
 W&B. What only reads what a fault left (the resumes, the uninterrupted references, a run that
 skips its NaN batches) runs in this process: the CLI is the same, a process's start is not."""
@@ -8,14 +8,13 @@ from __future__ import annotations
 import csv
 import json
 import os
-import resource
 import shutil
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
+import launch
 import pytest
 import torch
 import yaml
@@ -23,7 +22,6 @@ import yaml
 from conftest import cli
 from rlpipe.run import checkpoint
 
-EXE = str(Path(sys.executable).with_name("rlpipe"))
 DQN = [
     "experiment=mars_rover_dqn",
     "logger.every_frames=256",
@@ -38,19 +36,17 @@ DQN = [
 QUIET = {"WANDB_SILENT": "true", "MUJOCO_GL": "osmesa"}
 
 
-def start(*args: str, cwd: Path, env: dict | None = None, **popen) -> subprocess.Popen:
-    """The real console script in the background (output to files: no pipe can fill up)."""
-    out = open(cwd / "stdout.txt", "w")  # noqa: SIM115 - closed with the process
-    err = open(cwd / "stderr.txt", "w")  # noqa: SIM115
-    return subprocess.Popen(
-        [EXE, *args],
-        cwd=cwd,
-        stdin=subprocess.DEVNULL,
-        stdout=out,
-        stderr=err,
-        env={**os.environ, **QUIET, **(env or {})},
-        **popen,
-    )
+def start(
+    *args: str, cwd: Path, env: dict | None = None, max_file_bytes: int | None = None
+) -> launch.Launched:
+    """`rlpipe ARGS` in the background in a process of its own (tests/launch.py: forked after
+    rlpipe's imports), output to files: no pipe can fill up. ``max_file_bytes``: no file it
+    writes may grow past that (RLIMIT_FSIZE binds root too, unlike chmod: writes past it fail
+    with EFBIG, the way a full disk fails them with ENOSPC; Python ignores SIGXFSZ, so write()
+    raises)."""
+    full_env = {**os.environ, **QUIET, **(env or {})}
+    out, err = cwd / "stdout.txt", cwd / "stderr.txt"
+    return launch.start(list(args), cwd, full_env, out, err, max_file_bytes=max_file_bytes)
 
 
 def run(*args: str, cwd: Path, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
@@ -68,7 +64,7 @@ def error_lines(stderr: str) -> list[str]:
     return [line for line in stderr.splitlines() if line.startswith("rlpipe: error:")]
 
 
-def wait_until(predicate, proc: subprocess.Popen, timeout: float = 120, poll: float = 0.02):
+def wait_until(predicate, proc: launch.Launched, timeout: float = 120, poll: float = 0.02):
     """Poll ``predicate`` while ``proc`` runs; its first truthy value."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -431,15 +427,6 @@ def test_nonfinite_loss_skips_the_batch_when_asked(tmp_path):
     assert json.loads((folder / "summary.json").read_text())["train/frames"] >= 2048
 
 
-def _limit_file_size(limit: int):
-    def apply():
-        # RLIMIT_FSIZE binds root too (unlike chmod): writes past it fail with EFBIG, the way a
-        # full disk fails them with ENOSPC. Python ignores SIGXFSZ, so write() raises.
-        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
-
-    return apply
-
-
 def test_full_disk_is_one_clear_error_and_no_corrupt_file(tmp_path):
     """Files may not grow past 200 kB (a full disk, as root or not): the first checkpoint with the
     replay buffer cannot be written; the run ends with one line and every file left is whole."""
@@ -452,7 +439,7 @@ def test_full_disk_is_one_clear_error_and_no_corrupt_file(tmp_path):
         f"run_dir={folder}",
         "collector.total_frames=4096",
         cwd=tmp_path,
-        preexec_fn=_limit_file_size(200_000),
+        max_file_bytes=200_000,
     )
     assert result.returncode == 2, result.stderr
     assert "Traceback" not in result.stderr

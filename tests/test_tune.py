@@ -15,7 +15,9 @@ import sys
 import time
 from pathlib import Path
 
+import launch
 import optuna
+import psutil
 import pytest
 import yaml
 
@@ -166,15 +168,9 @@ def killed_and_resumed(tmp_path_factory):
     (tmp / "space.yaml").write_text(yaml.safe_dump(SPACE))
     root = tmp / "search"
     args = ["tune", *SEARCH, "tune.trials=4", "tune.space=space.yaml", f"run_dir={root}"]
-    exe = Path(sys.executable).with_name("rlpipe")
     second = os.path.join("trials", "1", "checkpoints")  # HOLD_WRITE sees /1/FILE
-    process = subprocess.Popen(
-        [str(exe), *args],
-        cwd=tmp,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        env={**os.environ, checkpoint.HOLD_WRITE: "1:/1/"},
-    )
+    env = {**os.environ, checkpoint.HOLD_WRITE: "1:/1/"}
+    process = launch.start(args, tmp, env, tmp / "stdout.txt", tmp / "stderr.txt")
     try:
         deadline = time.monotonic() + 120
         while not (root / second / checkpoint.HELD_MARK).exists():  # the second trial runs
@@ -251,6 +247,32 @@ def parallel_search(folder: Path, backend: str) -> None:
 def test_parallel_trials_share_one_study(in_tmp):
     """Two worker processes; the same on Ray tasks: test_ray.py (on its module's Ray)."""
     parallel_search(in_tmp, "local")
+
+
+def test_workers_stop_once_their_search_is_killed(tmp_path):
+    """`rlpipe tune tune.jobs=2` SIGKILLed while its workers run trials: each worker (started by
+    the forkserver, so not a child of the search) sees the search gone and stops after the
+    trial it runs, well before the 40 trials asked for."""
+    root = tmp_path / "search"
+    (tmp_path / "space.yaml").write_text(yaml.safe_dump(SPACE))
+    args = ["tune", *SEARCH, f"collector.total_frames={FRAMES // 2}", "tune.trials=40",
+            "tune.jobs=2", "tune.space=space.yaml", f"run_dir={root}"]  # fmt: skip
+    search = launch.start(args, tmp_path, dict(os.environ), tmp_path / "out", tmp_path / "err")
+    try:
+        deadline = time.monotonic() + 120
+        while not (root / "trials.csv").exists():  # a worker has finished a trial
+            assert time.monotonic() < deadline and search.poll() is None
+            time.sleep(0.05)
+        started = psutil.Process(search.pid).children(recursive=True)  # workers, forkserver
+        assert len(started) >= 3, started
+        os.kill(search.pid, signal.SIGKILL)
+        assert search.wait(timeout=30) == -signal.SIGKILL
+        _, alive = psutil.wait_procs(started, timeout=60)
+        assert not alive, f"still running after their search was killed: {alive}"
+    finally:
+        search.kill()
+    rows = (root / "trials.csv").read_text().splitlines()
+    assert 1 < len(rows) < 1 + 10, rows  # a trial or a few, not the 40
 
 
 def test_a_search_that_still_runs_is_not_resumed_twice(killed_and_resumed, capsys):

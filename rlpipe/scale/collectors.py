@@ -33,6 +33,7 @@ from torchrl.weight_update import SharedMemWeightSyncScheme
 
 from rlpipe.config import RlpipeError
 from rlpipe.run.worlds import training_env
+from rlpipe.scale import processes
 
 LOCAL_RAY_OBJECT_STORE = 256 * 2**20
 """Object store of a Ray instance started for a run or a sweep: batches of a few thousand
@@ -112,6 +113,7 @@ def remote_collector(
             **common,
         )
     else:
+        processes.start_method()  # forkserver: the workers do not import rlpipe each
         # Each local worker counts its own random frames: give it its share of the total.
         built = Collector(
             envs,

@@ -43,6 +43,7 @@ from rlpipe.config import (
 )
 from rlpipe.run.fileio import write_json
 from rlpipe.run.folder import RUNS_ROOT
+from rlpipe.scale import processes
 
 from .collectors import ray_init_config, require_ray
 from .sweep import group_options
@@ -255,21 +256,24 @@ def _search(root: Path, train: Train, recover: bool = False, locked: bool = Fals
     return code
 
 
-def worker(root: str, train: Train, index: int, parent: int | None = None) -> int:
-    """One worker of a search (a process here or a Ray task): trials until enough are done."""
+def worker(root: str, train: Train, index: int, parent_alive=None) -> int:
+    """One worker of a search (a process here or a Ray task): trials until enough are done, or
+    until ``parent_alive()`` says the search that started it is gone."""
     meta = read_meta(Path(root))
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = load_study(Path(root), meta, worker=index)
     search = search_of(Path(root), meta)
-    return work(study, search, train, lambda: write_results(root, study, meta), parent)
+    return work(study, search, train, lambda: write_results(root, study, meta), parent_alive)
 
 
 def _worker_process(root: str, train: Train, index: int) -> None:
-    raise SystemExit(worker(root, train, index, parent=os.getppid()))
+    # the search's process, by its sentinel (a forkserver's worker is not its child)
+    parent = multiprocessing.parent_process()
+    raise SystemExit(worker(root, train, index, parent_alive=parent.is_alive))
 
 
 def _local_workers(root: Path, train: Train, jobs: int) -> int:
-    context = multiprocessing.get_context("spawn")
+    context = processes.context()
     workers = [
         context.Process(target=_worker_process, args=(str(root), train, k), daemon=False)
         for k in range(1, jobs + 1)

@@ -183,15 +183,16 @@ def work(
     search: Search,
     train: Callable[[Composed], int],
     after: Callable[[], None] | None = None,
-    parent: int | None = None,
+    parent_alive: Callable[[], bool] | None = None,
 ) -> int:
     """Run trials until ``search.trials`` are finished or in flight; ``after`` runs after each
-    trial (the workers rewrite best.yaml there). A worker process passes its ``parent`` (the
-    `rlpipe tune` that spawned it) and stops before its next trial once that one is gone.
-    Returns 130/143 if a trial was interrupted, else 0."""
+    trial (the workers rewrite best.yaml there). A worker process passes ``parent_alive``
+    (whether the `rlpipe tune` that started it still runs) and stops before its next trial once
+    that one is gone. Returns 130/143 if a trial was interrupted, else 0."""
     while True:
         finished, running = counted(study)
-        if finished + running >= search.trials or parent not in (None, os.getppid()):
+        gone = parent_alive is not None and not parent_alive()
+        if finished + running >= search.trials or gone:
             return 0
         code, line = run_trial(study, search, train)
         finished, _ = counted(study)

@@ -1,0 +1,110 @@
+"""`rlpipe` in a process of its own, without paying rlpipe's imports again.
+
+A fresh Python that imports rlpipe (torch, tensordict, TorchRL, MuJoCo) spends about 5 s of CPU
+before its first line of work; the suite starts dozens of such processes. Here one server per
+test process imports rlpipe once (multiprocessing's forkserver, with this module preloaded) and
+forks a child per command: a real process with its own pid, signals, exit code, working folder,
+environment and output files, in the state `rlpipe` has after its imports, which then runs the
+console script's `main` as the console script does and ends as it ends (``atexit`` handlers
+included).
+
+What a fork cannot give is a process whose imports ran under another environment: a variable
+read while rlpipe imports (MuJoCo's and PyOpenGL's renderer choice) was read once, by the
+server. `fresh_needed` names them; such a command runs as a new Python (conftest.rlpipe does
+that), and so do the tests of the console script itself (tests/test_runs.py,
+tests/test_packaging.py).
+"""
+
+from __future__ import annotations
+
+import atexit
+import multiprocessing
+import os
+import resource
+import sys
+from pathlib import Path
+
+from rlpipe.cli import main  # the imports every child inherits
+
+IMPORT_TIME_ENV = ("MUJOCO_GL", "PYOPENGL_PLATFORM")
+"""Environment variables read while rlpipe imports (the renderer's backend)."""
+EXE = str(Path(sys.executable).with_name("rlpipe"))
+
+_context = multiprocessing.get_context("forkserver")
+_context.set_forkserver_preload([__name__])
+
+
+def fresh_needed(env: dict | None) -> bool:
+    """Whether a command with these environment overrides needs a new Python."""
+    return any(key in (env or {}) and env[key] != os.environ.get(key) for key in IMPORT_TIME_ENV)
+
+
+def _run(args: list[str], cwd: str, env: dict, out: str, err: str, max_file_bytes: int | None):
+    """The child: `rlpipe ARGS` in ``cwd`` under ``env``, its output in the files out and err."""
+    os.chdir(cwd)
+    os.environ.clear()
+    os.environ.update(env)
+    for path, fd in ((out, 1), (err, 2)):
+        target = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        os.dup2(target, fd)
+        os.close(target)
+    if max_file_bytes is not None:  # what a full disk does to a write
+        resource.setrlimit(resource.RLIMIT_FSIZE, (max_file_bytes, max_file_bytes))
+    sys.argv = [EXE, *args]
+    try:
+        code = main(list(args))
+    finally:
+        atexit._run_exitfuncs()  # a console script's exit runs them; multiprocessing's does not
+        sys.stdout.flush()
+        sys.stderr.flush()
+    sys.exit(code)
+
+
+class Launched:
+    """A started `rlpipe` command, with what tests use of subprocess.Popen."""
+
+    def __init__(self, args: list[str], process):
+        self.args, self._process = [EXE, *args], process
+        self.pid = process.pid
+
+    @property
+    def returncode(self) -> int | None:
+        return self._process.exitcode
+
+    def poll(self) -> int | None:
+        self._process.is_alive()  # reaps it if it has ended
+        return self._process.exitcode
+
+    def wait(self, timeout: float | None = None) -> int:
+        self._process.join(timeout)
+        if self._process.exitcode is None:
+            import subprocess
+
+            raise subprocess.TimeoutExpired(self.args, timeout)
+        return self._process.exitcode
+
+    def send_signal(self, sig: int) -> None:
+        if self._process.exitcode is None:
+            os.kill(self.pid, sig)
+
+    def kill(self) -> None:
+        self._process.kill()
+
+
+def start(
+    args: list[str],
+    cwd: Path,
+    env: dict,
+    out: Path,
+    err: Path,
+    max_file_bytes: int | None = None,
+) -> Launched:
+    """`rlpipe ARGS` started in a child of the server; output to the files ``out`` and ``err``
+    (no pipe can fill up); ``env`` is its whole environment."""
+    process = _context.Process(
+        target=_run,
+        args=([*args], str(cwd), dict(env), str(out), str(err), max_file_bytes),
+        name="rlpipe",
+    )
+    process.start()
+    return Launched(list(args), process)
