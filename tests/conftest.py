@@ -110,27 +110,20 @@ def in_tmp(tmp_path, monkeypatch):
 
 
 def rlpipe(
-    *args: str, cwd: Path, timeout: float = 600, env: dict | None = None, fresh: bool = False
+    *args: str, cwd: Path, timeout: float = 600, env: dict | None = None
 ) -> subprocess.CompletedProcess:
     """`rlpipe ARGS` in a process of its own, with ``env`` over this one's environment: a child
-    of the server that has imported rlpipe (tests/launch.py), or with ``fresh`` (or an
-    environment rlpipe's imports read) the console script in a new Python."""
+    of the server that has imported rlpipe (tests/launch.py), or, with an environment rlpipe's
+    imports read, the console script in a new Python."""
     full_env = {**os.environ, **(env or {})}
-    if fresh or launch.fresh_needed(env):
+    if launch.fresh_needed(env):
         return subprocess.run(
             [launch.EXE, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout,
             env=full_env,
         )  # fmt: skip
     with tempfile.TemporaryDirectory() as outputs:
         out, err = Path(outputs, "stdout"), Path(outputs, "stderr")
-        process = launch.start(list(args), cwd, full_env, out, err)
-        try:
-            code = process.wait(timeout)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
-            raise
-        return subprocess.CompletedProcess(process.args, code, out.read_text(), err.read_text())
+        return launch.run(list(args), cwd, full_env, out, err, timeout)
 
 
 @pytest.fixture

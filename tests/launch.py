@@ -21,6 +21,7 @@ import atexit
 import multiprocessing
 import os
 import resource
+import subprocess
 import sys
 from pathlib import Path
 
@@ -78,8 +79,6 @@ class Launched:
     def wait(self, timeout: float | None = None) -> int:
         self._process.join(timeout)
         if self._process.exitcode is None:
-            import subprocess
-
             raise subprocess.TimeoutExpired(self.args, timeout)
         return self._process.exitcode
 
@@ -108,3 +107,24 @@ def start(
     )
     process.start()
     return Launched(list(args), process)
+
+
+def run(
+    args: list[str],
+    cwd: Path,
+    env: dict,
+    out: Path,
+    err: Path,
+    timeout: float,
+    max_file_bytes: int | None = None,
+) -> subprocess.CompletedProcess:
+    """`start`, then wait for its end, as subprocess.run does: killed on ``timeout`` (and
+    TimeoutExpired raised); its output is left in the files."""
+    process = start(args, cwd, env, out, err, max_file_bytes)
+    try:
+        code = process.wait(timeout)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
+        raise
+    return subprocess.CompletedProcess(process.args, code, out.read_text(), err.read_text())

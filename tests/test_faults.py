@@ -36,23 +36,28 @@ DQN = [
 QUIET = {"WANDB_SILENT": "true", "MUJOCO_GL": "osmesa"}
 
 
-def start(
-    *args: str, cwd: Path, env: dict | None = None, max_file_bytes: int | None = None
-) -> launch.Launched:
+def _env(env: dict | None) -> dict:
+    return {**os.environ, **QUIET, **(env or {})}
+
+
+def start(*args: str, cwd: Path, env: dict | None = None) -> launch.Launched:
     """`rlpipe ARGS` in the background in a process of its own (tests/launch.py: forked after
-    rlpipe's imports), output to files: no pipe can fill up. ``max_file_bytes``: no file it
-    writes may grow past that (RLIMIT_FSIZE binds root too, unlike chmod: writes past it fail
-    with EFBIG, the way a full disk fails them with ENOSPC; Python ignores SIGXFSZ, so write()
-    raises)."""
-    full_env = {**os.environ, **QUIET, **(env or {})}
+    rlpipe's imports), output to files in ``cwd``: no pipe can fill up."""
+    return launch.start(list(args), cwd, _env(env), cwd / "stdout.txt", cwd / "stderr.txt")
+
+
+def run(
+    *args: str,
+    cwd: Path,
+    timeout: float = 300,
+    env: dict | None = None,
+    max_file_bytes: int | None = None,
+) -> subprocess.CompletedProcess:
+    """`start` waited for (killed on ``timeout``). ``max_file_bytes``: no file it writes may grow
+    past that (RLIMIT_FSIZE binds root too, unlike chmod: writes past it fail with EFBIG, the way
+    a full disk fails them with ENOSPC; Python ignores SIGXFSZ, so write() raises)."""
     out, err = cwd / "stdout.txt", cwd / "stderr.txt"
-    return launch.start(list(args), cwd, full_env, out, err, max_file_bytes=max_file_bytes)
-
-
-def run(*args: str, cwd: Path, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
-    proc = start(*args, cwd=cwd, **kwargs)
-    proc.wait(timeout=timeout)
-    return subprocess.CompletedProcess(proc.args, proc.returncode, "", stderr_of(cwd))
+    return launch.run(list(args), cwd, _env(env), out, err, timeout, max_file_bytes)
 
 
 def stderr_of(cwd: Path) -> str:

@@ -256,7 +256,9 @@ def _search(root: Path, train: Train, recover: bool = False, locked: bool = Fals
     return code
 
 
-def worker(root: str, train: Train, index: int, parent_alive=None) -> int:
+def worker(
+    root: str, train: Train, index: int, parent_alive: Callable[[], bool] | None = None
+) -> int:
     """One worker of a search (a process here or a Ray task): trials until enough are done, or
     until ``parent_alive()`` says the search that started it is gone."""
     meta = read_meta(Path(root))
