@@ -19,6 +19,7 @@ BENCHMARKS = [
     "bench.dqn_vs_sb3",
     "bench.dqn_variants",
     "bench.dqn_goals",
+    "bench.q_side_by_side",
     "bench.learner",
     "bench.time_budget",
     "bench.paper_ladder",
