@@ -131,6 +131,13 @@ def train_command(experiment: str, seed: int, folder: Path, extra=()) -> list[st
     ]
 
 
+def run_command(command: list[str]) -> None:
+    """Run one benchmark run's command to its end, its output captured: the one place a
+    benchmark starts a training run. Raises CalledProcessError (with the run's stdout and
+    stderr as bytes) if it fails."""
+    subprocess.run(command, check=True, capture_output=True)
+
+
 def run_experiment(
     experiment: str, seed: int, extra: tuple[str, ...] = (), best_success: bool = False
 ) -> dict:
@@ -139,9 +146,7 @@ def run_experiment(
     the best validation success rate under "best/success_rate"."""
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "run"
-        subprocess.run(
-            train_command(experiment, seed, folder, extra), check=True, capture_output=True
-        )
+        run_command(train_command(experiment, seed, folder, extra))
         summary = json.loads((folder / "summary.json").read_text())
         with open(folder / "metrics.csv", newline="") as handle:
             table = list(csv.DictReader(handle))

@@ -13,8 +13,10 @@ intervals across seeds.
 
     .venv/bin/python -m bench.q_side_by_side [--seeds 5] [--jobs 1]
 
-Run it alone (--jobs 1) for the seconds. Writes bench/records/q_side_by_side.json and its
-section of bench/results.md.
+Run it alone (--jobs 1) for the seconds. Its runs are stored with bench.dqn_goals's
+(bench/raw/dqn_goals: the same command per preset and seed), so that each of the two reuses the
+other's runs of the same code. Writes bench/records/q_side_by_side.json and its section of
+bench/results.md.
 """
 
 from __future__ import annotations
@@ -112,10 +114,10 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--jobs", type=int, default=1, help="runs at a time (each uses a core)")
     parser.add_argument("--no-write", action="store_true", help="leave results.md as it is")
-    add_fresh_option(parser, SECTION)
+    add_fresh_option(parser, "dqn_goals")
     args = parser.parse_args()
     command = f".venv/bin/python -m bench.q_side_by_side --seeds {args.seeds} --jobs {args.jobs}"
-    store = RunStore(SECTION, fresh=args.fresh)
+    store = RunStore("dqn_goals", fresh=args.fresh)  # the same runs as bench.dqn_goals
     jobs = {  # seed by seed: the three presets take turns
         run_key(name, seed): (timed, name, seed) for seed in range(args.seeds) for name in GOALS
     }

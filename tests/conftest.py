@@ -126,6 +126,23 @@ def rlpipe(
         return launch.run(list(args), cwd, full_env, out, err, timeout)
 
 
+@pytest.fixture(autouse=True)
+def _bench_runs_forked(monkeypatch):
+    """A benchmark's training runs (bench.common.run_command: the real `rlpipe train` command)
+    start as `rlpipe` does here, in a child of the server that has imported rlpipe."""
+    from bench import common
+
+    def run_command(command: list[str]) -> None:
+        assert command[0] == launch.EXE, command
+        done = rlpipe(*command[1:], cwd=Path.cwd())
+        if done.returncode:
+            raise subprocess.CalledProcessError(
+                done.returncode, command, done.stdout.encode(), done.stderr.encode()
+            )
+
+    monkeypatch.setattr(common, "run_command", run_command)
+
+
 @pytest.fixture
 def renderer() -> None:
     """For tests that need MuJoCo's off-screen renderer: skipped, with the reason, where none

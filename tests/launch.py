@@ -1,4 +1,5 @@
-"""`rlpipe` in a process of its own, without paying rlpipe's imports again.
+"""`rlpipe` (and a notebook's kernel) in a process of its own, without paying rlpipe's imports
+again.
 
 A fresh Python that imports rlpipe (torch, tensordict, TorchRL, MuJoCo) spends about 5 s of CPU
 before its first line of work; the suite starts dozens of such processes. Here one server per
@@ -6,7 +7,8 @@ test process imports rlpipe once (multiprocessing's forkserver, with this module
 forks a child per command: a real process with its own pid, signals, exit code, working folder,
 environment and output files, in the state `rlpipe` has after its imports, which then runs the
 console script's `main` as the console script does and ends as it ends (``atexit`` handlers
-included).
+included). A Jupyter kernel starts the same way (``kernel``: tests/test_notebooks.py): its
+namespace is a fresh kernel's; only the modules the notebook imports are already loaded.
 
 What a fork cannot give is a process whose imports ran under another environment: a variable
 read while rlpipe imports (MuJoCo's and PyOpenGL's renderer choice) was read once, by the
@@ -61,11 +63,29 @@ def _run(args: list[str], cwd: str, env: dict, out: str, err: str, max_file_byte
     sys.exit(code)
 
 
-class Launched:
-    """A started `rlpipe` command, with what tests use of subprocess.Popen."""
+def _kernel(argv: list[str], cwd: str, env: dict):
+    """The child: the kernel ``argv`` (``python -m ipykernel_launcher ARGS``) would start, in a
+    session of its own as jupyter_client starts one (its signals go to its process group)."""
+    os.setsid()
+    os.chdir(cwd)
+    os.environ.clear()
+    os.environ.update(env)
+    sys.argv = [argv[0], *argv[3:]]
+    from ipykernel import kernelapp
 
-    def __init__(self, args: list[str], process):
-        self.args, self._process = [EXE, *args], process
+    try:
+        kernelapp.launch_new_instance(argv=argv[3:])
+    finally:
+        atexit._run_exitfuncs()
+        sys.stdout.flush()
+        sys.stderr.flush()
+
+
+class Launched:
+    """A started command, with what tests (and jupyter_client) use of subprocess.Popen."""
+
+    def __init__(self, command: list[str], process):
+        self.args, self._process = command, process
         self.pid = process.pid
 
     @property
@@ -86,8 +106,13 @@ class Launched:
         if self._process.exitcode is None:
             os.kill(self.pid, sig)
 
+    def terminate(self) -> None:
+        self._process.terminate()
+
     def kill(self) -> None:
         self._process.kill()
+
+    stdin = stdout = stderr = None  # its output goes to files (or the server's own)
 
 
 def start(
@@ -106,7 +131,19 @@ def start(
         name="rlpipe",
     )
     process.start()
-    return Launched(list(args), process)
+    return Launched([EXE, *args], process)
+
+
+def kernel(argv: list[str], cwd: str, env: dict) -> Launched:
+    """A Jupyter kernel started in a child of the server: ``argv`` is the kernel spec's command
+    (``python -m ipykernel_launcher -f CONNECTION_FILE``), ``env`` its whole environment."""
+    if argv[1:3] != ["-m", "ipykernel_launcher"]:
+        raise ValueError(f"not an ipykernel command: {argv}")
+    process = _context.Process(
+        target=_kernel, args=([*argv], str(cwd), dict(env)), name="kernel"
+    )
+    process.start()
+    return Launched(list(argv), process)
 
 
 def run(

@@ -1,13 +1,19 @@
 """The analysis notebooks: committed with the outputs `make notebooks` gave them on real runs (a
 reader sees the figures without running anything), and each runs top to bottom with nbclient (as
-a user's Jupyter would) in a fresh folder on its own small runs."""
+a user's Jupyter would) in a fresh folder on its own small runs. Each kernel is a fresh one
+forked from a server that has imported rlpipe (tests/launch.py), so that it does not pay
+torch's imports again; a notebook's own import order is checked where it matters by the tests
+of rlpipe's imports (tests/test_video.py)."""
 
 from __future__ import annotations
 
 import importlib.util
+import os
 
+import launch
 import nbformat
 import pytest
+from jupyter_client.manager import AsyncKernelManager
 from nbclient import NotebookClient
 
 from conftest import REPO
@@ -109,6 +115,20 @@ def test_notebook_is_committed_executed_and_takes_parameters(path):
         assert not injected
 
 
+class ForkedKernelManager(AsyncKernelManager):
+    """jupyter_client's kernel manager, with the kernel process started by tests/launch.py (the
+    documented override: "launch kernel subprocesses differently"); everything else, the
+    connection, the messages, the shutdown and the kill, is jupyter_client's own."""
+
+    async def _async_launch_kernel(self, kernel_cmd: list[str], **kw) -> None:
+        cwd = kw.get("cwd") or os.getcwd()
+        provisioner = self.provisioner
+        provisioner.process = launch.kernel(kernel_cmd, cwd, kw.get("env") or dict(os.environ))
+        provisioner.pid = provisioner.pgid = provisioner.process.pid  # its own session
+        provisioner.cwd = cwd
+        self._reconcile_connection_info(provisioner.connection_info)
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_runs_top_to_bottom(path, tmp_path):
     notebook = nbformat.read(path, as_version=4)
@@ -130,6 +150,7 @@ def test_notebook_runs_top_to_bottom(path, tmp_path):
         notebook,
         timeout=300,
         kernel_name="python3",
+        kernel_manager_class=ForkedKernelManager,
         resources={"metadata": {"path": str(tmp_path)}},
     )
     client.execute()  # raises CellExecutionError, with the cell and its traceback, on failure

@@ -6,7 +6,9 @@
 # mini-batches of 256 per rollout (8 epochs: 128 per rollout; 4 epochs landed 85-93% on seeds
 # 0-2, 4 and 102) were what made the landings precise; gamma 0.995 against 0.99 confirmed the
 # goal on 4 of seeds 100-104 against 3 (test landed >= 97% on 4 against 2), at a median 504k
-# frames against 803k. The policy average and per-world epsilon did no better.
+# frames against 803k. The policy average and per-world epsilon did no better. 16 epochs (256
+# mini-batches per rollout) met the goal on 5 of seeds 100-104 at a median 401k frames, against
+# 4 of 5 for 8 epochs (504k) and 12 epochs (seed 104: mean 248.6): study_lander_pqn_epochs.
 defaults:
   - override /env: lander
   - override /algo: pqn
@@ -21,7 +23,7 @@ algo:
   lr: 1.0e-3
   lr_end: 0.0
   max_grad_norm: 10.0
-  epochs: 8
+  epochs: 16
   minibatch_size: 256
   epsilon_start: 1.0
   epsilon_end: 0.01
