@@ -139,9 +139,7 @@ def kernel(argv: list[str], cwd: str, env: dict) -> Launched:
     (``python -m ipykernel_launcher -f CONNECTION_FILE``), ``env`` its whole environment."""
     if argv[1:3] != ["-m", "ipykernel_launcher"]:
         raise ValueError(f"not an ipykernel command: {argv}")
-    process = _context.Process(
-        target=_kernel, args=([*argv], str(cwd), dict(env)), name="kernel"
-    )
+    process = _context.Process(target=_kernel, args=([*argv], str(cwd), dict(env)), name="kernel")
     process.start()
     return Launched(list(argv), process)
 
