@@ -4,6 +4,7 @@ schema the presets use is read by something."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 from pathlib import Path
 
@@ -39,11 +40,16 @@ rlpipe.tabular.runs for the tabular runs) and per rendering world; every other r
 none (eval.video_episodes is read all the same)."""
 
 
+@functools.cache
+def _preset(name: str):
+    with untracked():
+        return compose_run([f"experiment={name}"]).cfg
+
+
 def tiny(name: str, video: bool = False) -> list[str]:
     """TINY, and the preset's own costs cut where its config has them; no video unless
     ``video``."""
-    with untracked():
-        cfg = compose_run([f"experiment={name}"]).cfg
+    cfg = _preset(name)
     extra = [] if video else ["eval.video_episodes=0"]
     if getattr(cfg.algo, "compile", False) and name != COMPILED:
         extra.append("algo.compile=false")

@@ -1,9 +1,9 @@
 """The analysis notebooks: committed with the outputs `make notebooks` gave them on real runs (a
 reader sees the figures without running anything), and each runs top to bottom with nbclient (as
-a user's Jupyter would) in a fresh folder on its own small runs. Each kernel is a fresh one
+a user's Jupyter would) in a fresh folder on its own small runs. A kernel is a fresh one
 forked from a server that has imported rlpipe (tests/launch.py), so that it does not pay
-torch's imports again; a notebook's own import order is checked where it matters by the tests
-of rlpipe's imports (tests/test_video.py)."""
+torch's imports again, except where the notebook's own import order is part of what it shows
+(FRESH_KERNEL: a new Python, as Jupyter starts it)."""
 
 from __future__ import annotations
 
@@ -48,6 +48,10 @@ RUN = [*RUN, "eval.episodes=5", "eval.test_episodes=5", "eval.confirm_episodes=5
 EPISODES = 5""",
 }
 """What the test runs each notebook on, where its own parameters are more than it needs."""
+
+FRESH_KERNEL = {"06_walker_physics"}
+"""Notebooks run on a kernel in a new Python: 06 imports rlpipe before TorchRL and MuJoCo on
+purpose (MUJOCO_GL is read once, when MuJoCo is first imported)."""
 
 NOTEBOOKS = sorted((REPO / "notebooks").glob("*.ipynb"))
 EXPECTED = [
@@ -146,11 +150,12 @@ def test_notebook_runs_top_to_bottom(path, tmp_path):
     for cell in notebook.cells:
         if cell.cell_type == "code":
             cell.outputs, cell.execution_count = [], None
+    manager = AsyncKernelManager if path.stem in FRESH_KERNEL else ForkedKernelManager
     client = NotebookClient(
         notebook,
         timeout=300,
         kernel_name="python3",
-        kernel_manager_class=ForkedKernelManager,
+        kernel_manager_class=manager,
         resources={"metadata": {"path": str(tmp_path)}},
     )
     client.execute()  # raises CellExecutionError, with the cell and its traceback, on failure
