@@ -37,7 +37,14 @@ GOALS = {
     "lander_ppo": PG_GOALS["lander_ppo"],
 }
 """Each preset's own goal (its config's stop rule asks for the same)."""
-COMMON = {"success": 0.97, "return": 250.0}
+
+
+def _bar(goal: dict) -> dict:
+    """A goal's per-run bar (its median wall clock is a figure across seeds, not of a run)."""
+    return {k: v for k, v in goal.items() if k != "minutes"}
+
+
+COMMON = _bar(Q_GOALS["lander_pqn"])
 """The Q-learners' bar, applied to all three for a like-for-like count."""
 
 
@@ -72,7 +79,7 @@ def summary_rows(groups: list[dict]) -> tuple[list[str], list[list]]:
             [
                 group["experiment"],
                 f"{sum(records.meets(r, goal) for r in runs)} of {len(runs)} "
-                f"({records.describe({k: v for k, v in goal.items() if k != 'minutes'})})",
+                f"({records.describe(_bar(goal))})",
                 f"{sum(records.meets(r, COMMON) for r in runs)} of {len(runs)}",
                 f"{len(confirmed)} of {len(runs)}",
                 _median_range([r["goal/frames"] / 1e3 for r in confirmed], ",.0f") + " k",

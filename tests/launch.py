@@ -42,11 +42,24 @@ def fresh_needed(env: dict | None) -> bool:
     return any(key in (env or {}) and env[key] != os.environ.get(key) for key in IMPORT_TIME_ENV)
 
 
-def _run(args: list[str], cwd: str, env: dict, out: str, err: str, max_file_bytes: int | None):
-    """The child: `rlpipe ARGS` in ``cwd`` under ``env``, its output in the files out and err."""
+def _enter(cwd: str, env: dict) -> None:
+    """A child's start: its working folder and its whole environment."""
     os.chdir(cwd)
     os.environ.clear()
     os.environ.update(env)
+
+
+def _leave() -> None:
+    """A child's end as a program's: ``atexit`` handlers (a console script's exit runs them;
+    multiprocessing's does not) and its output flushed."""
+    atexit._run_exitfuncs()
+    sys.stdout.flush()
+    sys.stderr.flush()
+
+
+def _run(args: list[str], cwd: str, env: dict, out: str, err: str, max_file_bytes: int | None):
+    """The child: `rlpipe ARGS` in ``cwd`` under ``env``, its output in the files out and err."""
+    _enter(cwd, env)
     for path, fd in ((out, 1), (err, 2)):
         target = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
         os.dup2(target, fd)
@@ -57,9 +70,7 @@ def _run(args: list[str], cwd: str, env: dict, out: str, err: str, max_file_byte
     try:
         code = main(list(args))
     finally:
-        atexit._run_exitfuncs()  # a console script's exit runs them; multiprocessing's does not
-        sys.stdout.flush()
-        sys.stderr.flush()
+        _leave()
     sys.exit(code)
 
 
@@ -67,18 +78,14 @@ def _kernel(argv: list[str], cwd: str, env: dict):
     """The child: the kernel ``argv`` (``python -m ipykernel_launcher ARGS``) would start, in a
     session of its own as jupyter_client starts one (its signals go to its process group)."""
     os.setsid()
-    os.chdir(cwd)
-    os.environ.clear()
-    os.environ.update(env)
+    _enter(cwd, env)
     sys.argv = [argv[0], *argv[3:]]
     from ipykernel import kernelapp
 
     try:
         kernelapp.launch_new_instance(argv=argv[3:])
     finally:
-        atexit._run_exitfuncs()
-        sys.stdout.flush()
-        sys.stderr.flush()
+        _leave()
 
 
 class Launched:
