@@ -63,12 +63,13 @@ def epochs(flat, algo, loss_fn, step: UpdateStep, window, after_step=None) -> in
     """``algo.epochs`` passes over the rollout's transitions in shuffled mini-batches (a last
     partial one dropped), ``after_step()`` after each applied step; returns the gradient steps
     applied."""
-    steps, per_epoch = 0, flat.numel() // algo.minibatch_size
+    size = algo.minibatch_size
+    steps, per_epoch = 0, flat.numel() // size
     for _ in range(algo.epochs):
-        order = torch.randperm(flat.numel())
+        # one gather per epoch; the mini-batches are slices of it (views, no copy each)
+        shuffled = flat[torch.randperm(flat.numel())]
         for k in range(per_epoch):
-            batch = flat[order[k * algo.minibatch_size : (k + 1) * algo.minibatch_size]]
-            out = dqn.update(batch, loss_fn, step)
+            out = dqn.update(shuffled[k * size : (k + 1) * size], loss_fn, step)
             window.add(out)
             applied = int(out["train/skipped_batches"] == 0)
             if applied and after_step is not None:
