@@ -21,7 +21,6 @@ BENCHMARKS = [
     "bench.dqn_goals",
     "bench.q_side_by_side",
     "bench.learner",
-    "bench.pqn_learner",
     "bench.time_budget",
     "bench.paper_ladder",
     "bench.lab",

@@ -12,9 +12,6 @@
 defaults:
   - override /env: lander
   - override /algo: pqn
-# the learner's matrix products on both cores (the worlds step between its epochs, not beside
-# them): 1.18x the updates per second of one thread (bench/results.md, pqn_learner)
-threads: 2
 env:
   num_envs: 128
 algo:
