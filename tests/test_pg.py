@@ -6,6 +6,7 @@ run continues, and REINFORCE learns the Cartoon Walker's gait."""
 
 from __future__ import annotations
 
+import csv
 import json
 
 import pytest
@@ -178,6 +179,25 @@ def test_the_entropy_bonus_raises_the_entropy():
 
     assert entropy(after) > entropy(before)
     assert metrics["train/entropy"] == pytest.approx(entropy(before).item(), rel=1e-5)
+
+
+def test_the_entropy_bonus_falls_linearly_to_its_end_over_the_run(tmp_path):
+    """algo.entropy_coeff_end: each update weighs the entropy as the frames say, logged as
+    train/entropy_coeff and paid in loss/entropy (= -coeff * entropy)."""
+    folder = tmp_path / "run"
+    run = ["collector.total_frames=4000", "eval.stop_at_goal=false", "logger.every_frames=1000",
+           "algo.entropy_coeff=0.4", "algo.entropy_coeff_end=0.0"]  # fmt: skip
+    assert cli("train", "experiment=walker_reinforce", f"run_dir={folder}",
+               "logger.wandb.mode=disabled", *run) == 0  # fmt: skip
+    with open(folder / "metrics.csv") as handle:
+        rows = [r for r in csv.DictReader(handle) if r.get("train/entropy_coeff")]
+    # 10 walkers, 1000 frames a batch, one update per batch: the update after f frames
+    assert [float(r["train/entropy_coeff"]) for r in rows] == pytest.approx(
+        [0.4 * (1 - f / 4000) for f in (1000, 2000, 3000, 4000)]
+    )
+    for r in rows:
+        paid = -float(r["train/entropy_coeff"]) * float(r["train/entropy"])
+        assert float(r.get("loss/entropy") or 0.0) == pytest.approx(paid, abs=1e-6)
 
 
 def test_ppo_takes_epochs_of_minibatches():

@@ -35,17 +35,27 @@ from . import on_policy
 REFERENCE_KEY = "reference/policy_iteration_return"
 
 
-def update(episodes, loss, step: UpdateStep, algo) -> dict[str, torch.Tensor]:
-    """One gradient step on whole episodes (concatenated in time, ends marked by done)."""
+def entropy_coeff_at(algo, frames: int, total_frames: int) -> float:
+    """The entropy bonus's weight after ``frames`` frames (algo.entropy_coeff_end: linear)."""
+    if algo.entropy_coeff_end is None:
+        return algo.entropy_coeff
+    fraction = min(frames / total_frames, 1.0)
+    return algo.entropy_coeff + fraction * (algo.entropy_coeff_end - algo.entropy_coeff)
+
+
+def update(episodes, loss, step: UpdateStep, algo, entropy_coeff=None) -> dict[str, torch.Tensor]:
+    """One gradient step on whole episodes (concatenated in time, ends marked by done), with
+    the entropy bonus weighted ``entropy_coeff`` (default: algo.entropy_coeff)."""
+    coeff = algo.entropy_coeff if entropy_coeff is None else entropy_coeff
     out = loss(episodes)  # writes advantage (standardized G_t - b) and value_target (G_t)
     entropy = loss.actor_network.get_dist(episodes).entropy().mean()
-    total = out["loss_actor"] - algo.entropy_coeff * entropy
+    total = out["loss_actor"] - coeff * entropy
     terms = {"loss/policy": out["loss_actor"]}
     if algo.baseline:
         total = total + algo.critic_coeff * out["loss_value"]
         terms["loss/value"] = out["loss_value"]
-    if algo.entropy_coeff:
-        terms["loss/entropy"] = -algo.entropy_coeff * entropy
+    if coeff:
+        terms["loss/entropy"] = -coeff * entropy
     metrics = step(total, terms)
     if metrics["train/skipped_batches"] > 0:
         return metrics
@@ -72,9 +82,12 @@ def train(session) -> dict:
         progress.episodes += window.add_episodes(batch, frames - batch.numel())
         finished += stacks.push(batch)
         if len(finished) >= algo.episodes_per_update:
+            coeff = entropy_coeff_at(algo, frames, cfg.collector.total_frames)
             with bookkeeping.at_frame(frames):
-                out = update(torch.cat(finished), loss, run.step, algo)
+                out = update(torch.cat(finished), loss, run.step, algo, coeff)
             window.add(out)
+            if algo.entropy_coeff_end is not None:
+                window.add({"train/entropy_coeff": coeff})
             progress.updates += int(out["train/skipped_batches"] == 0)
             finished = []
         lr = run.optim.param_groups[0]["lr"]

@@ -305,6 +305,10 @@ class ReinforceConfig(Schema):
     """Weight of the baseline's loss (smooth L1 to G_t) in the total loss; read with baseline."""
     entropy_coeff: float = opt(0.0, ge(0.0))
     """Entropy bonus: the loss subtracts this times the policy's mean entropy."""
+    entropy_coeff_end: float | None = opt(None, optional(ge(0.0)))
+    """The entropy bonus falls linearly from entropy_coeff to this over collector.total_frames
+    (an update after f frames weighs it entropy_coeff + (f / total_frames) (entropy_coeff_end -
+    entropy_coeff)), so that the policy can sharpen as it learns; null: constant."""
     max_grad_norm: float | None = opt(None, optional(gt(0.0)))
     """Clip the gradient norm to this before each step; null: no clipping."""
     on_nonfinite: str = opt("stop", one_of("stop", "skip"))
