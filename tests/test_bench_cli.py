@@ -136,3 +136,32 @@ def test_a_rerun_replaces_its_section_and_drops_its_archived_one(tmp_path, monke
     stored = records.read(records.path("live"))  # its figures as JSON too
     assert stored["tables"] == [{"header": ["a", "b"], "rows": [["1", "2"]]}]
     assert stored["command"] == "cmd" and stored["groups"] == []
+
+
+def test_a_diagnosis_shows_the_runs_own_validations_and_training_figures(tmp_path):
+    """bench.diagnose reads a real run folder: one row per validation, its greedy return the
+    metrics.csv value at that frame, the training figures the latest logged at or before it;
+    a folder that is no finished run is refused with one line."""
+    import csv
+
+    from bench import diagnose
+    from conftest import cli
+
+    folder = tmp_path / "run"
+    assert cli("train", "experiment=walker_reinforce", f"run_dir={folder}",
+               "logger.wandb.mode=disabled", "collector.total_frames=3000",
+               "eval.every_frames=1000", "eval.stop_at_goal=false") == 0  # fmt: skip
+    with open(folder / "metrics.csv", newline="") as handle:
+        table = list(csv.DictReader(handle))
+    validations = [r for r in table if r.get("eval/mean_return")]
+    rows = diagnose.curve(table)
+    assert [r["step"] for r in rows] == [float(r["step"]) for r in validations]
+    assert [r["eval/mean_return"] for r in rows] == [
+        float(r["eval/mean_return"]) for r in validations
+    ]
+    assert all("train/entropy" in r for r in rows)
+    body = diagnose.section_body(folder, 2, "A reading.")
+    assert body.count("\n| ") == 3 and "A reading." in body  # header and 2 rows (first, last)
+    with pytest.raises(SystemExit, match="no summary.json"):
+        (folder / "summary.json").unlink()
+        diagnose.section_body(folder, 2, "")
