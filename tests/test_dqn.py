@@ -143,3 +143,43 @@ def test_dqn_learns_the_mars_rover_q_table_within_5_percent(tmp_path):
     assert summary["eval/policy_optimal"] == 1.0
     assert summary["eval/q_relative_error"] <= 0.05
     assert summary["eval/mean_return"] == pytest.approx(100.0)
+
+
+# ---------------------------------------------------------------- the lecture lab's settings
+LAB = "experiment=lunarlander_box2d_ng_lab"
+
+
+@pytest.mark.parametrize("terminates", [False, True])
+def test_the_time_limit_is_a_truncation_or_as_old_gym_a_termination(terminates):
+    """env.time_limit_terminates: the step that hits the limit also terminates (no bootstrap
+    past it, gym < 0.26's done); by default it only truncates. Earlier steps neither."""
+    cfg = compose_run([LAB, "env.max_steps=5", f"env.time_limit_terminates={terminates}"]).cfg
+    env = worlds.make_env(cfg.env, num_envs=1, seed=0)
+    steps = env.rollout(5, break_when_any_done=False)["next"]
+    assert steps["truncated"].squeeze(-1).tolist() == [False] * 4 + [True]
+    assert steps["terminated"].squeeze(-1).tolist() == [False] * 4 + [terminates]
+    assert bool(steps["done"][-1])
+
+
+def test_keras_init_is_glorot_uniform_weights_and_zero_biases():
+    cfg = compose_run([LAB, "algo.init=keras"]).cfg
+    env = worlds.make_env(cfg.env, num_envs=1, seed=0)
+    torch.manual_seed(0)
+    layers = [m for m in nets.q_actor(cfg.algo, env).modules() if isinstance(m, torch.nn.Linear)]
+    assert [tuple(m.weight.shape) for m in layers] == [(64, 8), (64, 64), (4, 64)]
+    for m in layers:
+        fan_out, fan_in = m.weight.shape
+        bound = (6 / (fan_in + fan_out)) ** 0.5
+        assert m.weight.abs().max() <= bound and m.weight.abs().max() > 0.9 * bound
+        assert torch.all(m.bias == 0)
+    torch.manual_seed(0)  # PyTorch's own: nonzero biases within 1/sqrt(fan_in)
+    plain = [m for m in nets.q_actor(compose_run([LAB]).cfg.algo, env).modules()
+             if isinstance(m, torch.nn.Linear)]  # fmt: skip
+    assert all(m.bias.abs().max() > 0 for m in plain)
+
+
+def test_adams_epsilon_is_the_configs():
+    cfg = compose_run([LAB, "algo.adam_eps=1e-7"]).cfg
+    env = worlds.make_env(cfg.env, num_envs=1, seed=0)
+    loss = losses.dqn_loss(cfg.algo, nets.q_actor(cfg.algo, env))
+    assert losses.optimizer(cfg.algo, loss).param_groups[0]["eps"] == 1e-7

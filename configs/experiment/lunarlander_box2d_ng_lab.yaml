@@ -1,12 +1,18 @@
 # @package _global_
 # The lecture lab's DQN settings on Gymnasium's LunarLander-v3 (Box2D), the lab's own env: solved = last 100 episodes average >= 200.
+# Where rlpipe's defaults differ from the lab's code (docs/design.md, "The lecture lab, exactly"),
+# the lab's are set here: the 1000-step time limit ends an episode as a termination (old gym's
+# done), Keras' initial weights, and Keras' Adam epsilon.
 defaults:
   - override /env: lunarlander_box2d
   - override /algo: dqn
 env:
   num_envs: 1
+  time_limit_terminates: true
 algo:
   hidden: [64, 64]
+  init: keras
+  adam_eps: 1.0e-7
   gamma: 0.995
   lr: 1.0e-3
   loss: l2

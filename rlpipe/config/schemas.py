@@ -89,6 +89,10 @@ class GymEnvConfig(Schema):
     """Copies stepped together (a Gymnasium vector env when > 1)."""
     max_steps: int | None = opt(None, optional(ge(1)))
     """Time limit in steps; null: the env's registered limit."""
+    time_limit_terminates: bool = False
+    """The time limit ends an episode as a termination, with no bootstrap past it (gym before
+    0.26 reported it as done, and the lecture lab learnt so); false: a truncation, bootstrapped
+    from the last observation (the correct target)."""
     kwargs: dict[str, Any] = opt(factory=dict)
     """Keyword arguments passed to gymnasium.make."""
 
@@ -154,6 +158,9 @@ class DQNConfig(Schema):
     """Activation between the hidden layers."""
     dueling: bool = False
     """Dueling head: V(s) + A(s, a) - mean A."""
+    init: str = opt("torch", one_of("torch", "keras"))
+    """Initial weights of the Q-network's layers: PyTorch's (weights and biases uniform within
+    1/sqrt(fan_in)) or Keras' (Glorot-uniform weights, zero biases: the lecture lab's)."""
     gamma: float = opt(0.99, between(0.0, 1.0, low_open=True))
     """Discount factor."""
     loss: str = opt("huber", one_of("huber", "l2"))
@@ -168,6 +175,8 @@ class DQNConfig(Schema):
     """Learning rate at collector.total_frames, reached linearly from lr; null: constant lr."""
     weight_decay: float = opt(0.0, ge(0.0))
     """Weight decay (adamw, adadelta)."""
+    adam_eps: float = opt(1e-8, gt(0.0))
+    """Adam's and AdamW's epsilon (PyTorch's default; Keras': 1e-7)."""
     max_grad_norm: float | None = opt(10.0, optional(gt(0.0)))
     """Clip the gradient norm to this before each step; null: no clipping."""
     batch_size: int = opt(128, ge(1))

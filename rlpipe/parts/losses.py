@@ -88,6 +88,8 @@ def optimizer(algo, loss: nn.Module) -> torch.optim.Optimizer:
     kwargs = {"lr": algo.lr}
     if algo.optimizer != "adam" and hasattr(algo, "weight_decay"):
         kwargs["weight_decay"] = algo.weight_decay
+    if algo.optimizer in ("adam", "adamw") and hasattr(algo, "adam_eps"):
+        kwargs["eps"] = algo.adam_eps
     kwargs["fused" if algo.optimizer in ("adam", "adamw") else "foreach"] = True
     return OPTIMIZERS[algo.optimizer](loss.parameters(), **kwargs)
 

@@ -66,9 +66,20 @@ def q_actor(algo, env: EnvBase) -> QValueActor:
             activation_class=activation,
             **norm,
         )
+    if getattr(algo, "init", "torch") == "keras":
+        keras_init(net)
     return QValueActor(
         net, in_keys=["observation"], spec=env.action_spec_unbatched, action_space="categorical"
     )
+
+
+def keras_init(net: nn.Module) -> None:
+    """Keras' Dense defaults on every Linear layer of ``net``: Glorot-uniform weights (within
+    sqrt(6 / (fan_in + fan_out))) and zero biases."""
+    for layer in net.modules():
+        if isinstance(layer, nn.Linear):
+            nn.init.xavier_uniform_(layer.weight)
+            nn.init.zeros_(layer.bias)
 
 
 class StateIndex(nn.Module):

@@ -16,7 +16,15 @@ from typing import Any
 
 import numpy as np
 import torch
-from torchrl.envs import EnvBase, GymWrapper, RewardSum, StepCounter, TransformedEnv
+from torchrl.envs import (
+    Compose,
+    EnvBase,
+    GymWrapper,
+    RewardSum,
+    StepCounter,
+    Transform,
+    TransformedEnv,
+)
 
 from rlpipe.config import ConfigError
 from rlpipe.envs import CartoonWalker, FiniteMDP, GridWorld, LanderEnv, MarsRover, WalkerEnv
@@ -108,9 +116,24 @@ def _gym_env(env_cfg, num_envs: int, seed: Seed) -> EnvBase:
         env = gym.make(env_cfg.id, **env_cfg.kwargs)
     _seed_gymnasium(env, seed)
     wrapped = GymWrapper(env, categorical_action_encoding=True)
+    transforms = []
     if env_cfg.max_steps is not None:
-        wrapped = TransformedEnv(wrapped, StepCounter(max_steps=env_cfg.max_steps))
-    return wrapped
+        transforms.append(StepCounter(max_steps=env_cfg.max_steps))
+    if env_cfg.time_limit_terminates:
+        transforms.append(TimeLimitTerminates())
+    return TransformedEnv(wrapped, Compose(*transforms)) if transforms else wrapped
+
+
+class TimeLimitTerminates(Transform):
+    """A truncated step also terminates (``terminated |= truncated``): the time limit as gym
+    before 0.26 reported it, so that the targets do not bootstrap past it. Both flags stay set:
+    the episode is still counted as cut by the limit where a run reads ``truncated``."""
+
+    def _step(self, tensordict, next_tensordict):
+        terminated, truncated = next_tensordict["terminated"], next_tensordict.get("truncated")
+        if truncated is not None:
+            next_tensordict.set("terminated", terminated | truncated)
+        return next_tensordict
 
 
 def _seed_gymnasium(env, seed: Seed) -> None:
