@@ -34,7 +34,11 @@ algo:
   tau: 0.005
   epsilon_start: 1.0
   epsilon_end: 0.01
-  epsilon_anneal_frames: 30000
+  # Exploration over the first 100k frames, not 30k: with epsilon at 0.01 from 30k frames on,
+  # seed 1 hovered to the time limit from 60k to 170k frames before it landed again (results.md,
+  # diagnose_direct_landing_seed1). On tuning seeds 100 to 104 both met the goal on 5 of 5, at a
+  # median 140k frames against 230k (study_direct_landing).
+  epsilon_anneal_frames: 100000
   compile: true
 collector:
   total_frames: 300000
