@@ -173,7 +173,7 @@ def test_keras_init_is_glorot_uniform_weights_and_zero_biases():
         assert m.weight.abs().max() <= bound and m.weight.abs().max() > 0.9 * bound
         assert torch.all(m.bias == 0)
     torch.manual_seed(0)  # PyTorch's own: nonzero biases within 1/sqrt(fan_in)
-    plain = [m for m in nets.q_actor(compose_run([LAB]).cfg.algo, env).modules()
+    plain = [m for m in nets.q_actor(compose_run([LAB, "algo.init=torch"]).cfg.algo, env).modules()
              if isinstance(m, torch.nn.Linear)]  # fmt: skip
     assert all(m.bias.abs().max() > 0 for m in plain)
 
