@@ -91,7 +91,7 @@ def section_body(folder: Path, count: int, note: str) -> str:
         )
         if key in summary
     )
-    command = "rlpipe train " + " ".join(o for o in run["overrides"] if not o.startswith("run_dir"))
+    command = " ".join(["rlpipe train", *_overrides(run)])
     frames = summary.get("train/frames", rows[-1]["step"])
     return "\n\n".join(
         [
@@ -122,13 +122,14 @@ def main(argv: list[str] | None = None) -> None:
         run = json.loads((args.run_dir / "run.json").read_text())
         seed = next((o.split("=", 1)[1] for o in run["overrides"] if o.startswith("seed=")), "0")
         name = args.section or f"diagnose_{run['experiment']}_seed{seed}"
-        command = f".venv/bin/python -m bench.diagnose RUN_DIR (RUN_DIR: `{run_dir_command(run)}`)"
+        made = " ".join([".venv/bin/rlpipe train", *_overrides(run), "run_dir=RUN_DIR"])
+        command = f".venv/bin/python -m bench.diagnose RUN_DIR (RUN_DIR: `{made}`)"
         write_section(name, body, command=command)
 
 
-def run_dir_command(run: dict) -> str:
-    overrides = [o for o in run["overrides"] if not o.startswith("run_dir")]
-    return " ".join([".venv/bin/rlpipe train", *overrides, "run_dir=RUN_DIR"])
+def _overrides(run: dict) -> list[str]:
+    """The run's command-line overrides (run.json), its run_dir left out."""
+    return [o for o in run["overrides"] if not o.startswith("run_dir")]
 
 
 if __name__ == "__main__":
